@@ -1,0 +1,314 @@
+/// Static facts about a model that are not variables.
+#[derive(Debug, Clone, Copy)]
+pub struct ModelInfo {
+    pub model_name: &'static str,
+    pub model_identifier: &'static str,
+    pub description: &'static str,
+    pub author: &'static str,
+    pub version: &'static str,
+    pub copyright: &'static str,
+    pub license: &'static str,
+    pub generation_tool: &'static str,
+    pub log_categories: &'static [LogCategory],
+    pub units: &'static [Unit],
+    pub type_definitions: &'static [EnumerationType],
+    pub default_experiment: DefaultExperiment,
+    /// The knowns (parameters and inputs) the initial state is computed from.
+    pub initial_state_knowns: &'static [&'static str],
+    pub capabilities: Capabilities,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub tolerance: f64,
+    pub step_size: f64,
+}
+
+/// Co-Simulation capability flags. Each is declared true only where implemented and tested.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Capabilities {
+    pub can_handle_variable_communication_step_size: bool,
+    pub can_interpolate_inputs: bool,
+    pub max_output_derivative_order: u32,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LogCategory {
+    pub name: &'static str,
+    pub description: &'static str,
+}
+
+/// SI unit with the exponents of its base units, and the display units engineers expect.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Unit {
+    pub name: &'static str,
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub display: &'static [DisplayUnit],
+}
+
+/// `value_in_display_unit = factor * value_in_si + offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DisplayUnit {
+    pub name: &'static str,
+    pub factor: f64,
+    pub offset: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnumerationType {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// (name, value, description)
+    pub items: &'static [(&'static str, i32, &'static str)],
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// The value type of a variable, with its start value where it has one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    Real {
+        start: Option<f64>,
+        unit: &'static str,
+        display_unit: &'static str,
+        min: Option<f64>,
+        max: Option<f64>,
+    },
+    Integer {
+        start: Option<i32>,
+        min: Option<i32>,
+        max: Option<i32>,
+    },
+    /// An enumeration; its `type_name` refers to one of `ModelInfo::type_definitions`.
+    Enumeration {
+        type_name: &'static str,
+        start: Option<i32>,
+    },
+    Boolean {
+        start: Option<bool>,
+    },
+}
+
+/// FMI 2.0 base type, which selects the fmi2Get/Set function family.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+/// Which knowns an unknown depends on, by variable name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Dependencies {
+    /// Inputs with direct feedthrough at communication points (ModelStructure/Outputs).
+    pub inputs: &'static [&'static str],
+    /// Parameters the formula of this unknown uses directly (ModelStructure/InitialUnknowns).
+    pub parameters: &'static [&'static str],
+    /// True if the unknown is computed from the model's state, so that in Initialization Mode
+    /// it also depends on `ModelInfo::initial_state_knowns`.
+    pub state: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    pub name: &'static str,
+    pub value_reference: u32,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub kind: Kind,
+    /// For outputs and calculated parameters: what they depend on.
+    pub dependencies: Option<Dependencies>,
+}
+
+impl Kind {
+    pub const fn base_type(&self) -> BaseType {
+        match self {
+            Kind::Real { .. } => BaseType::Real,
+            Kind::Integer { .. } | Kind::Enumeration { .. } => BaseType::Integer,
+            Kind::Boolean { .. } => BaseType::Boolean,
+        }
+    }
+}
+
+/// `const` builders, so that a model's table reads as one line per variable.
+impl Variable {
+    pub const fn min(mut self, value: f64) -> Self {
+        if let Kind::Real { ref mut min, .. } = self.kind {
+            *min = Some(value);
+        }
+        self
+    }
+
+    pub const fn max(mut self, value: f64) -> Self {
+        if let Kind::Real { ref mut max, .. } = self.kind {
+            *max = Some(value);
+        }
+        self
+    }
+
+    pub const fn depends(
+        mut self,
+        inputs: &'static [&'static str],
+        parameters: &'static [&'static str],
+        state: bool,
+    ) -> Self {
+        self.dependencies = Some(Dependencies { inputs, parameters, state });
+        self
+    }
+}
+
+impl Variable {
+    pub const fn base_type(&self) -> BaseType {
+        self.kind.base_type()
+    }
+
+    /// May the importer set this variable at all (in some state)?
+    pub const fn is_settable(&self) -> bool {
+        matches!(self.causality, Causality::Parameter | Causality::Input)
+    }
+
+    /// May the importer set this variable after initialization?
+    pub const fn is_settable_after_init(&self) -> bool {
+        matches!(self.causality, Causality::Input)
+            || (matches!(self.causality, Causality::Parameter)
+                && matches!(self.variability, Variability::Tunable))
+    }
+
+    pub fn start_real(&self) -> Option<f64> {
+        match self.kind {
+            Kind::Real { start, .. } => start,
+            _ => None,
+        }
+    }
+
+    pub fn start_integer(&self) -> Option<i32> {
+        match self.kind {
+            Kind::Integer { start, .. } | Kind::Enumeration { start, .. } => start,
+            _ => None,
+        }
+    }
+
+    pub fn start_boolean(&self) -> Option<bool> {
+        match self.kind {
+            Kind::Boolean { start } => start,
+            _ => None,
+        }
+    }
+}
+
+/// Table consistency checks shared by the build script and the tests: unique names and value
+/// references, starts inside bounds, known units and dependency names.
+pub fn check_table(info: &ModelInfo, vars: &[Variable]) -> Result<(), String> {
+    for (i, a) in vars.iter().enumerate() {
+        for b in &vars[i + 1..] {
+            if a.name == b.name {
+                return Err(format!("duplicate variable name {}", a.name));
+            }
+            if a.value_reference == b.value_reference {
+                return Err(format!(
+                    "value reference {} used by {} and {}",
+                    a.value_reference, a.name, b.name
+                ));
+            }
+        }
+        match a.kind {
+            Kind::Real { start, unit, display_unit, min, max } => {
+                if !unit.is_empty() {
+                    let u = info
+                        .units
+                        .iter()
+                        .find(|u| u.name == unit)
+                        .ok_or_else(|| format!("{}: unit {unit} not in UnitDefinitions", a.name))?;
+                    if !display_unit.is_empty() && !u.display.iter().any(|d| d.name == display_unit) {
+                        return Err(format!("{}: display unit {display_unit} not defined", a.name));
+                    }
+                }
+                if let Some(s) = start {
+                    if min.is_some_and(|m| s < m) || max.is_some_and(|m| s > m) {
+                        return Err(format!("{}: start {s} outside [min, max]", a.name));
+                    }
+                }
+            }
+            Kind::Enumeration { type_name, .. }
+                if !info.type_definitions.iter().any(|t| t.name == type_name) =>
+            {
+                return Err(format!("{}: enumeration type {type_name} not defined", a.name));
+            }
+            _ => {}
+        }
+        let needs_start = matches!(a.causality, Causality::Parameter | Causality::Input);
+        let has_start = !matches!(
+            a.kind,
+            Kind::Real { start: None, .. }
+                | Kind::Integer { start: None, .. }
+                | Kind::Enumeration { start: None, .. }
+                | Kind::Boolean { start: None }
+        );
+        if needs_start && !has_start {
+            return Err(format!("{}: parameters and inputs need a start value", a.name));
+        }
+        if let Some(d) = a.dependencies {
+            for n in d.inputs.iter().chain(d.parameters) {
+                let known = vars
+                    .iter()
+                    .find(|v| v.name == *n)
+                    .ok_or_else(|| format!("{}: dependency {n} is not a variable", a.name))?;
+                if !matches!(known.causality, Causality::Input | Causality::Parameter) {
+                    return Err(format!("{}: dependency {n} is not an input or parameter", a.name));
+                }
+            }
+            for n in d.inputs {
+                if vars.iter().any(|v| v.name == *n && v.causality != Causality::Input) {
+                    return Err(format!("{}: {n} listed as input dependency", a.name));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Initial-mode knowns of an unknown: its own parameters and inputs, plus the initial-state
+/// knowns when it is computed from the state. Sorted by name, without duplicates.
+pub fn initial_dependencies(info: &ModelInfo, deps: &Dependencies) -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = deps.inputs.iter().chain(deps.parameters).copied().collect();
+    if deps.state {
+        names.extend_from_slice(info.initial_state_knowns);
+    }
+    names.sort_unstable();
+    names.dedup();
+    names
+}

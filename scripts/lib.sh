@@ -1,0 +1,26 @@
+# shellcheck shell=bash disable=SC2034  # sourced; the variables are used by the scripts
+# Shared by the scripts in this folder: `source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"`.
+# Paths are absolute so the scripts work from any working directory.
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="$ROOT/.venv"
+FMU="$ROOT/target/fmu/OleoStrut.fmu"
+LIBRARY="$ROOT/target/release/liboleostrut.so"
+# bindgen (through fmi-sys) needs libclang; libclang1-14 alone lacks the clang headers (stddef.h).
+LIBCLANG_PACKAGES=(libclang1-14 libclang-common-14-dev)
+
+say() { printf '==> %s\n' "$*" >&2; }
+die() { printf 'error: %s\n' "$*" >&2; exit 1; }
+
+# rustup puts cargo in ~/.cargo/bin, which a non-login shell (CI) may not have on PATH.
+if ! command -v cargo >/dev/null 2>&1 && [ -x "${CARGO_HOME:-$HOME/.cargo}/bin/cargo" ]; then
+    export PATH="${CARGO_HOME:-$HOME/.cargo}/bin:$PATH"
+fi
+
+# Prints the libclang packages that are not installed (nothing when all are).
+missing_libclang() {
+    local p
+    for p in "${LIBCLANG_PACKAGES[@]}"; do
+        dpkg-query -W -f='${Status}\n' "$p" 2>/dev/null | grep -q '^install ok installed$' || echo "$p"
+    done
+}

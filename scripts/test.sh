@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Every test: the Rust unit and C-API tests (cargo test) and the FMPy tests (pytest).
+# Runs every stage even after a failure, so each runner's summary is printed; exits non-zero if any failed.
+set -euo pipefail
+# shellcheck source=scripts/lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cd "$ROOT"
+
+bash scripts/setup.sh
+failed=()
+
+# The FMU first: the C-API integration tests load the built cdylib, and pytest needs the FMU.
+# --release everywhere: one build of the dependencies serves the FMU and the tests, and the
+# physics tests (energy balance at tolerance 1e-10) run many times faster than in debug.
+built=yes
+bash scripts/build-fmu.sh || { built=no; failed+=("build-fmu"); }
+
+say "cargo test --workspace --release"
+cargo test --workspace --release || failed+=("cargo test")
+
+if [ "$built" = yes ]; then
+    say "pytest tests/python"
+    "$VENV/bin/python" -m pytest tests/python -q || failed+=("pytest")
+else
+    say "pytest skipped: the FMU did not build"
+fi
+
+if [ "${#failed[@]}" -ne 0 ]; then
+    printf 'FAILED: %s\n' "${failed[*]}" >&2
+    exit 1
+fi
+say "all tests passed"

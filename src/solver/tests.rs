@@ -1,0 +1,637 @@
+//! Tests of the Dormand–Prince integrator and its event location.
+
+use super::*;
+use std::cell::Cell;
+
+fn tolerances<const N: usize>(rtol: f64, atol: f64, max_step: f64) -> Tolerances<N> {
+    Tolerances {
+        relative: rtol,
+        absolute: [atol; N],
+        max_step,
+    }
+}
+
+/// Runs `advance` over `[t0, t1]` in `chunks` equal communication steps, collecting events.
+#[allow(clippy::type_complexity)]
+fn integrate<S: HybridSystem<N, M>, const N: usize, const M: usize>(
+    integ: &mut Integrator<N, M>,
+    sys: &S,
+    tol: &Tolerances<N>,
+    (t0, x0, m0): (f64, [f64; N], u32),
+    t1: f64,
+    chunks: usize,
+) -> (Result<(), SolverError>, f64, [f64; N], u32, Vec<Event>) {
+    let (mut t, mut x, mut m) = (t0, x0, m0);
+    let mut events = Vec::new();
+    for k in 1..=chunks {
+        let t_end = if k == chunks {
+            t1
+        } else {
+            t0 + (t1 - t0) * k as f64 / chunks as f64
+        };
+        let r = integ.advance(sys, tol, &mut t, &mut x, &mut m, t_end, &mut |e| {
+            events.push(e)
+        });
+        if r.is_err() {
+            return (r, t, x, m, events);
+        }
+        assert_eq!(t, t_end, "advance must end exactly at t_end");
+    }
+    (Ok(()), t, x, m, events)
+}
+
+// ---------------------------------------------------------------------------------------
+// Systems
+
+/// x'' = -x.
+struct Oscillator;
+impl HybridSystem<2, 0> for Oscillator {
+    fn derivative(
+        &self,
+        _t: f64,
+        x: &[f64; 2],
+        _m: u32,
+        dx: &mut [f64; 2],
+    ) -> Result<(), OutOfDomain> {
+        dx[0] = x[1];
+        dx[1] = -x[0];
+        Ok(())
+    }
+    fn switching(&self, _t: f64, _x: &[f64; 2], _g: &mut [f64; 0]) {}
+}
+
+/// Van der Pol, mu = 1 (nonlinear, no closed form).
+struct VanDerPol;
+impl HybridSystem<2, 0> for VanDerPol {
+    fn derivative(
+        &self,
+        _t: f64,
+        x: &[f64; 2],
+        _m: u32,
+        dx: &mut [f64; 2],
+    ) -> Result<(), OutOfDomain> {
+        dx[0] = x[1];
+        dx[1] = (1.0 - x[0] * x[0]) * x[1] - x[0];
+        Ok(())
+    }
+    fn switching(&self, _t: f64, _x: &[f64; 2], _g: &mut [f64; 0]) {}
+}
+
+const GRAV: f64 = 9.81;
+
+/// Ball (unit mass) on a unilateral spring-damper ground: free fall while the height
+/// x0 > 0 (mode bit 0 set), stiff contact force -k x0 - c x1 otherwise. Counts calls that
+/// see the contact force with a height well above ground (would mean a straddled event).
+struct Ball {
+    k: f64,
+    c: f64,
+}
+impl HybridSystem<2, 1> for Ball {
+    fn derivative(
+        &self,
+        _t: f64,
+        x: &[f64; 2],
+        m: u32,
+        dx: &mut [f64; 2],
+    ) -> Result<(), OutOfDomain> {
+        dx[0] = x[1];
+        dx[1] = if m & 1 != 0 {
+            -GRAV
+        } else {
+            -GRAV - self.k * x[0] - self.c * x[1]
+        };
+        Ok(())
+    }
+    fn switching(&self, _t: f64, x: &[f64; 2], g: &mut [f64; 1]) {
+        g[0] = x[0];
+    }
+}
+
+/// x0' = 1 below x0 = 1 (bit set, g = 1 - x0 > 0), 2 above; x1' = x0.
+struct Ramp;
+impl HybridSystem<2, 1> for Ramp {
+    fn derivative(
+        &self,
+        _t: f64,
+        x: &[f64; 2],
+        m: u32,
+        dx: &mut [f64; 2],
+    ) -> Result<(), OutOfDomain> {
+        dx[0] = if m & 1 != 0 { 1.0 } else { 2.0 };
+        dx[1] = x[0];
+        Ok(())
+    }
+    fn switching(&self, _t: f64, x: &[f64; 2], g: &mut [f64; 1]) {
+        g[0] = 1.0 - x[0];
+    }
+}
+
+/// Time switch at t = 1 (g = 1 - t): x' = 1 before, -1 after.
+struct TimeSwitch;
+impl HybridSystem<1, 1> for TimeSwitch {
+    fn derivative(
+        &self,
+        _t: f64,
+        _x: &[f64; 1],
+        m: u32,
+        dx: &mut [f64; 1],
+    ) -> Result<(), OutOfDomain> {
+        dx[0] = if m & 1 != 0 { 1.0 } else { -1.0 };
+        Ok(())
+    }
+    fn switching(&self, t: f64, _x: &[f64; 1], g: &mut [f64; 1]) {
+        g[0] = 1.0 - t;
+    }
+}
+
+/// x' = 4 t^3 (x = t^4, exactly representable by the 4th-order dense output); g = 0.5 - x.
+struct Quartic;
+impl HybridSystem<1, 1> for Quartic {
+    fn derivative(
+        &self,
+        t: f64,
+        _x: &[f64; 1],
+        _m: u32,
+        dx: &mut [f64; 1],
+    ) -> Result<(), OutOfDomain> {
+        dx[0] = 4.0 * t * t * t;
+        Ok(())
+    }
+    fn switching(&self, _t: f64, x: &[f64; 1], g: &mut [f64; 1]) {
+        g[0] = 0.5 - x[0];
+    }
+}
+
+/// x' = -1/x, defined for x > 0 only; from x(0) = 1 it reaches 0 at t = 1/2.
+struct Singular;
+impl HybridSystem<1, 0> for Singular {
+    fn derivative(
+        &self,
+        _t: f64,
+        x: &[f64; 1],
+        _m: u32,
+        dx: &mut [f64; 1],
+    ) -> Result<(), OutOfDomain> {
+        if x[0] <= 0.0 {
+            return Err(OutOfDomain);
+        }
+        dx[0] = -1.0 / x[0];
+        Ok(())
+    }
+    fn switching(&self, _t: f64, _x: &[f64; 1], _g: &mut [f64; 0]) {}
+}
+
+/// x' = 1, but the right-hand side is NaN beyond x = 1.5.
+struct NanBeyond;
+impl HybridSystem<1, 0> for NanBeyond {
+    fn derivative(
+        &self,
+        _t: f64,
+        x: &[f64; 1],
+        _m: u32,
+        dx: &mut [f64; 1],
+    ) -> Result<(), OutOfDomain> {
+        dx[0] = if x[0] > 1.5 { f64::NAN } else { 1.0 };
+        Ok(())
+    }
+    fn switching(&self, _t: f64, _x: &[f64; 1], _g: &mut [f64; 0]) {}
+}
+
+/// Sliding mode: x' = 1 below 1, -1 above: chatters on x = 1.
+struct Chatter;
+impl HybridSystem<1, 1> for Chatter {
+    fn derivative(
+        &self,
+        _t: f64,
+        _x: &[f64; 1],
+        m: u32,
+        dx: &mut [f64; 1],
+    ) -> Result<(), OutOfDomain> {
+        dx[0] = if m & 1 != 0 { 1.0 } else { -1.0 };
+        Ok(())
+    }
+    fn switching(&self, _t: f64, x: &[f64; 1], g: &mut [f64; 1]) {
+        g[0] = 1.0 - x[0];
+    }
+}
+
+/// Tyre: state (y, v) of the wheel bottom, gravity; contact (bit set) while deflection -y > 0.
+struct Tyre {
+    calls: Cell<u32>,
+}
+impl HybridSystem<2, 1> for Tyre {
+    fn derivative(
+        &self,
+        _t: f64,
+        x: &[f64; 2],
+        m: u32,
+        dx: &mut [f64; 2],
+    ) -> Result<(), OutOfDomain> {
+        self.calls.set(self.calls.get() + 1);
+        dx[0] = x[1];
+        dx[1] = -GRAV + if m & 1 != 0 { -1e5 * x[0] } else { 0.0 };
+        Ok(())
+    }
+    fn switching(&self, _t: f64, x: &[f64; 2], g: &mut [f64; 1]) {
+        g[0] = -x[0];
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Tests
+
+fn oscillator_error(rtol: f64) -> (f64, Statistics) {
+    let mut integ = Integrator::new();
+    let tol = tolerances(rtol, rtol, f64::INFINITY);
+    let (r, _, x, _, _) = integrate(&mut integ, &Oscillator, &tol, (0.0, [1.0, 0.0], 0), 10.0, 1);
+    r.unwrap();
+    let err = (x[0] - 10f64.cos()).abs().max((x[1] + 10f64.sin()).abs());
+    (err, integ.statistics())
+}
+
+#[test]
+fn harmonic_oscillator_accuracy_and_convergence() {
+    let (e6, s6) = oscillator_error(1e-6);
+    let (e9, s9) = oscillator_error(1e-9);
+    assert!(e6 < 10.0 * 1e-6, "error {e6:e} at rtol 1e-6");
+    assert!(e9 < 10.0 * 1e-9, "error {e9:e} at rtol 1e-9");
+    // Global error ~ tolerance (5th order with local extrapolation, error per step control):
+    // tightening by 1000 should gain about three decades.
+    let ratio = e6 / e9;
+    assert!(
+        (1e2..1e4).contains(&ratio),
+        "error ratio {ratio:e} ({e6:e} / {e9:e})"
+    );
+    // Step count grows like tol^(-1/5): 1000^(1/5) ~ 4.
+    let steps = s9.steps as f64 / s6.steps as f64;
+    assert!(
+        (2.5..6.0).contains(&steps),
+        "step ratio {steps} ({} / {})",
+        s9.steps,
+        s6.steps
+    );
+    assert!(s6.evaluations <= 6 * (s6.steps + s6.rejected) + 4);
+}
+
+#[test]
+fn splitting_into_communication_steps_does_not_matter() {
+    let tol = tolerances(1e-8, 1e-8, f64::INFINITY);
+    let start = (0.0, [2.0, 0.0], 0);
+    let mut one = Integrator::new();
+    let (r1, _, x1, _, _) = integrate(&mut one, &VanDerPol, &tol, start, 1.0, 1);
+    let mut many = Integrator::new();
+    let (r2, _, x2, _, _) = integrate(&mut many, &VanDerPol, &tol, start, 1.0, 1000);
+    r1.unwrap();
+    r2.unwrap();
+    let diff = (x1[0] - x2[0]).abs().max((x1[1] - x2[1]).abs());
+    assert!(diff < 1e-7, "one call vs 1000 calls differ by {diff:e}");
+    // The clipped last steps must not have shrunk the proposal to the communication step.
+    assert!(
+        many.proposed_step() > 5e-3,
+        "proposal shrank to {:e}",
+        many.proposed_step()
+    );
+    // ... and most 1e-3 calls are a single step.
+    assert!(many.statistics().steps < 1100, "{:?}", many.statistics());
+}
+
+#[test]
+fn bouncing_ball_events_match_closed_form() {
+    let (k, h0) = (1e4, 1.0);
+    let sys = Ball { k, c: 0.0 };
+    let omega = k.sqrt();
+    let t1 = (2.0 * h0 / GRAV).sqrt();
+    let v_in = -GRAV * t1;
+    let psi = (-v_in / omega).atan2(GRAV / k);
+    let contact = (2.0 * std::f64::consts::PI - 2.0 * psi) / omega;
+    let period = 2.0 * t1 + contact;
+
+    let x0 = [h0, 0.0];
+    let m0 = Integrator::<2, 1>::restart_modes(&sys, 0.0, &x0);
+    assert_eq!(m0, 1);
+    let tol = tolerances(1e-10, 1e-10, f64::INFINITY);
+    let mut integ = Integrator::new();
+    let t_final = 3.0 * period;
+    let (r, _, x, m, events) = integrate(&mut integ, &sys, &tol, (0.0, x0, m0), t_final, 3000);
+    r.unwrap();
+
+    assert_eq!(events.len(), 6, "{events:?}");
+    assert_eq!(integ.statistics().events, 6);
+    // Free fall is integrated exactly, so the first touchdown is rounding-limited.
+    assert!(
+        (events[0].time - t1).abs() < 1e-10,
+        "touchdown {} vs {t1}",
+        events[0].time
+    );
+    for (j, e) in events.iter().enumerate() {
+        let n = (j / 2) as f64;
+        let expected = if j % 2 == 0 {
+            t1 + n * period
+        } else {
+            t1 + contact + n * period
+        };
+        assert_eq!(e.index, 0);
+        assert_eq!(e.rising, j % 2 == 1, "event {j}: {e:?}");
+        assert!(
+            (e.time - expected).abs() < 1e-8,
+            "event {j} at {} vs {expected}",
+            e.time
+        );
+    }
+    // At 3 periods the ball is back at its apex.
+    assert_eq!(m, 1);
+    assert!((x[0] - h0).abs() < 1e-7 && x[1].abs() < 1e-6, "{x:?}");
+}
+
+#[test]
+fn discontinuous_rhs_is_handled_exactly() {
+    let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
+    let x0 = [0.0, 0.0];
+    let m0 = Integrator::<2, 1>::restart_modes(&Ramp, 0.0, &x0);
+    assert_eq!(m0, 1);
+    for chunks in [1, 7, 100] {
+        let mut integ = Integrator::new();
+        let (r, _, x, m, events) = integrate(&mut integ, &Ramp, &tol, (0.0, x0, m0), 2.0, chunks);
+        r.unwrap();
+        assert_eq!(events.len(), 1, "{events:?}");
+        assert_eq!(events[0].index, 0);
+        assert!(!events[0].rising);
+        assert!((events[0].time - 1.0).abs() < 1e-13, "{events:?}");
+        assert_eq!(m, 0);
+        // x0 = 1 + 2 (t - 1), x1 = 1/2 + (t - 1) + (t - 1)^2 at t = 2.
+        assert!(
+            (x[0] - 3.0).abs() < 1e-12 && (x[1] - 2.5).abs() < 1e-12,
+            "{chunks}: {x:?}"
+        );
+    }
+}
+
+#[test]
+fn event_exactly_at_t_end() {
+    let tol = tolerances(1e-8, 1e-8, f64::INFINITY);
+    let mut integ = Integrator::<1, 1>::new();
+    let (mut t, mut x, mut m) = (0.0, [0.0], 1);
+    let mut events = Vec::new();
+    integ
+        .advance(&TimeSwitch, &tol, &mut t, &mut x, &mut m, 1.0, &mut |e| {
+            events.push(e)
+        })
+        .unwrap();
+    assert_eq!(t, 1.0);
+    assert_eq!(
+        events,
+        vec![Event {
+            time: 1.0,
+            index: 0,
+            rising: false
+        }]
+    );
+    assert_eq!(m, 0, "modes must already be updated at t_end");
+    assert!((x[0] - 1.0).abs() < 1e-14);
+    integ
+        .advance(&TimeSwitch, &tol, &mut t, &mut x, &mut m, 2.0, &mut |e| {
+            events.push(e)
+        })
+        .unwrap();
+    assert_eq!(events.len(), 1, "no second event: {events:?}");
+    assert!(x[0].abs() < 1e-14, "{x:?}");
+}
+
+#[test]
+fn dense_output_is_exact_for_quartics() {
+    // Loose tolerance, so the root lies deep inside a long step: only a correct 4th-order
+    // continuous extension puts it at 0.5^(1/4) to rounding accuracy.
+    let tol = tolerances(1e-3, 1e-3, f64::INFINITY);
+    let mut integ = Integrator::<1, 1>::new();
+    let (r, _, x, m, events) = integrate(&mut integ, &Quartic, &tol, (0.0, [0.0], 1), 1.0, 1);
+    r.unwrap();
+    assert_eq!(events.len(), 1);
+    let root = 0.5f64.powf(0.25);
+    assert!(
+        (events[0].time - root).abs() < 1e-14,
+        "{} vs {root}",
+        events[0].time
+    );
+    assert!((x[0] - 1.0).abs() < 1e-14);
+    assert_eq!(m, 0);
+    assert!(integ.statistics().steps < 20);
+}
+
+#[test]
+fn restart_modes_resolves_zero_by_direction() {
+    let sys = Tyre {
+        calls: Cell::new(0),
+    };
+    type I = Integrator<2, 1>;
+    // Clear signs need no derivative.
+    assert_eq!(I::restart_modes(&sys, 0.0, &[-0.01, 0.0]), 1);
+    assert_eq!(I::restart_modes(&sys, 0.0, &[0.01, 0.0]), 0);
+    assert_eq!(sys.calls.get(), 0);
+    // Touching with sink speed: contact. Touching while lifting off: no contact.
+    assert_eq!(I::restart_modes(&sys, 0.0, &[0.0, -3.05]), 1);
+    assert_eq!(I::restart_modes(&sys, 0.0, &[0.0, 3.05]), 0);
+    // At rest on the ground, pressed by gravity: second order decides -> contact.
+    assert_eq!(I::restart_modes(&sys, 0.0, &[0.0, 0.0]), 1);
+    // Late in a long simulation too.
+    assert_eq!(I::restart_modes(&sys, 1e6, &[0.0, -1e-3]), 1);
+    assert_eq!(I::restart_modes(&sys, 1e6, &[0.0, 1e-3]), 0);
+}
+
+#[test]
+fn touchdown_at_start_integrates_in_contact() {
+    // delta = 0 and delta' > 0 at t = 0: must start in contact and compress immediately.
+    let sys = Tyre {
+        calls: Cell::new(0),
+    };
+    let x0 = [0.0, -3.05];
+    let m0 = Integrator::<2, 1>::restart_modes(&sys, 0.0, &x0);
+    assert_eq!(m0, 1);
+    let tol = tolerances(1e-8, 1e-10, f64::INFINITY);
+    let mut integ = Integrator::new();
+    let (r, _, x, m, events) = integrate(&mut integ, &sys, &tol, (0.0, x0, m0), 1e-3, 1);
+    r.unwrap();
+    assert!(events.is_empty(), "{events:?}");
+    assert_eq!(m, 1);
+    assert!(x[0] < 0.0 && x[1] > -3.05, "{x:?}");
+}
+
+#[test]
+fn out_of_domain_stops_at_last_good_point() {
+    let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
+    let mut integ = Integrator::<1, 0>::new();
+    let (mut t, mut x, mut m) = (0.0, [1.0], 0);
+    let r = integ.advance(&Singular, &tol, &mut t, &mut x, &mut m, 1.0, &mut |_| {
+        panic!("no events")
+    });
+    match r {
+        Err(SolverError::OutOfDomain { time }) | Err(SolverError::StepSizeTooSmall { time }) => {
+            assert_eq!(time, t)
+        }
+        other => panic!("expected an error, got {other:?}"),
+    }
+    assert!(x[0] > 0.0, "{x:?}");
+    // Stopped at the singularity (up to the global error of the trajectory there).
+    assert!(
+        (t - 0.5).abs() < 1e-5 && x[0] < 1e-3,
+        "stopped at {t}, x = {x:?}"
+    );
+    assert!(
+        integ.statistics().steps < 10_000,
+        "{:?}",
+        integ.statistics()
+    );
+}
+
+#[test]
+fn non_finite_derivative_is_reported() {
+    let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
+    let mut integ = Integrator::<1, 0>::new();
+    let (mut t, mut x, mut m) = (0.0, [0.0], 0);
+    let r = integ.advance(&NanBeyond, &tol, &mut t, &mut x, &mut m, 3.0, &mut |_| {});
+    assert!(matches!(r, Err(SolverError::NonFinite { .. })), "{r:?}");
+    assert!(
+        x[0].is_finite() && x[0] <= 1.5 && t <= 1.5 + 1e-12,
+        "{t} {x:?}"
+    );
+    // A non-finite start point is refused immediately.
+    let (mut t, mut x) = (0.0, [f64::NAN]);
+    let r = integ.advance(&NanBeyond, &tol, &mut t, &mut x, &mut m, 1.0, &mut |_| {});
+    assert!(
+        matches!(r, Err(SolverError::NonFinite { time }) if time == 0.0),
+        "{r:?}"
+    );
+}
+
+#[test]
+fn chattering_reports_too_many_events() {
+    let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
+    let mut integ = Integrator::<1, 1>::new();
+    let (mut t, mut x, mut m) = (0.0, [0.0], 1);
+    let mut n = 0usize;
+    let r = integ.advance(&Chatter, &tol, &mut t, &mut x, &mut m, 2.0, &mut |_| n += 1);
+    assert!(matches!(r, Err(SolverError::TooManyEvents { .. })), "{r:?}");
+    // Some located crossings resolve (g == 0, direction) back to the same modes and report
+    // nothing, but every one counts towards the limit.
+    assert!(
+        n > MAX_EVENTS_PER_CALL / 2 && n <= MAX_EVENTS_PER_CALL + 1,
+        "{n}"
+    );
+    assert!(
+        (t - 1.0).abs() < 1e-6 && (x[0] - 1.0).abs() < 1e-6,
+        "{t} {x:?}"
+    );
+}
+
+#[test]
+fn deterministic_and_restartable_from_proposed_step() {
+    let sys = Ball { k: 1e5, c: 20.0 };
+    let tol = tolerances(1e-7, 1e-9, 0.01);
+    let start = (0.0, [0.3, 0.0], 1);
+    let run = || {
+        let mut integ = Integrator::new();
+        let out = integrate(&mut integ, &sys, &tol, start, 1.5, 150);
+        (
+            out.0,
+            out.1.to_bits(),
+            out.2.map(f64::to_bits),
+            out.3,
+            out.4,
+            integ,
+        )
+    };
+    let a = run();
+    let b = run();
+    assert!(a.0.is_ok());
+    assert_eq!((a.1, a.2, a.3), (b.1, b.2, b.3));
+    assert_eq!(a.4, b.4);
+    assert_eq!(a.5.statistics(), b.5.statistics());
+    assert_eq!(a.5.proposed_step().to_bits(), b.5.proposed_step().to_bits());
+    assert!(a.4.len() >= 2, "{:?}", a.4);
+
+    // Continue vs restore (t, x, modes, proposed step) into a fresh integrator.
+    let mut first = Integrator::new();
+    let (r, t, x, m, _) = integrate(&mut first, &sys, &tol, start, 0.7, 70);
+    r.unwrap();
+    let h = first.proposed_step();
+    first.reset_statistics();
+    let (r1, t1, x1, m1, e1) = integrate(&mut first, &sys, &tol, (t, x, m), 1.5, 80);
+    let mut restored = Integrator::new();
+    restored.set_proposed_step(h);
+    let (r2, t2, x2, m2, e2) = integrate(&mut restored, &sys, &tol, (t, x, m), 1.5, 80);
+    assert_eq!(r1, r2);
+    assert_eq!(t1.to_bits(), t2.to_bits());
+    assert_eq!(x1.map(f64::to_bits), x2.map(f64::to_bits));
+    assert_eq!(m1, m2);
+    assert_eq!(e1, e2);
+    assert_eq!(first.statistics(), restored.statistics());
+    assert_eq!(
+        first.proposed_step().to_bits(),
+        restored.proposed_step().to_bits()
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Benchmark: `cargo test --release --lib solver::tests::bench -- --ignored --nocapture`
+
+/// Five unit masses in a damped spring chain (10 states), stiffest eigenvalue ~ 2000 1/s.
+struct Chain;
+impl HybridSystem<10, 1> for Chain {
+    fn derivative(
+        &self,
+        _t: f64,
+        x: &[f64; 10],
+        _m: u32,
+        dx: &mut [f64; 10],
+    ) -> Result<(), OutOfDomain> {
+        let (k, c) = (1e6, 50.0);
+        for j in 0..5 {
+            let (p, v) = (x[2 * j], x[2 * j + 1]);
+            let (pl, vl) = if j == 0 {
+                (0.0, 0.0)
+            } else {
+                (x[2 * j - 2], x[2 * j - 1])
+            };
+            let (pr, vr) = if j == 4 {
+                (p, v)
+            } else {
+                (x[2 * j + 2], x[2 * j + 3])
+            };
+            dx[2 * j] = v;
+            dx[2 * j + 1] = k * (pl - 2.0 * p + pr) + c * (vl - 2.0 * v + vr);
+        }
+        Ok(())
+    }
+    fn switching(&self, _t: f64, x: &[f64; 10], g: &mut [f64; 1]) {
+        g[0] = x[8] + 10.0;
+    }
+}
+
+#[test]
+#[ignore]
+fn bench_chain_cost_per_step() {
+    let tol = tolerances(1e-6, 1e-8, f64::INFINITY);
+    let mut x0 = [0.0; 10];
+    x0[9] = 1.0;
+    let reps = 300;
+    let mut stats = Statistics::default();
+    let mut sink = 0.0;
+    // Minimum over repetitions: robust against other load on the machine.
+    let mut best = f64::INFINITY;
+    for _ in 0..reps {
+        let start = std::time::Instant::now();
+        let mut integ = Integrator::<10, 1>::new();
+        let (r, _, x, _, _) = integrate(&mut integ, &Chain, &tol, (0.0, x0, 1), 1.0, 1000);
+        best = best.min(start.elapsed().as_secs_f64());
+        r.unwrap();
+        sink += x[0];
+        stats = integ.statistics();
+    }
+    let per_run = best;
+    println!(
+        "chain: {:?}; {:.1} us per 1 s run (1000 advance calls); {:.0} ns per step; {:.1} ns per evaluation ({sink})",
+        stats,
+        per_run * 1e6,
+        per_run * 1e9 / stats.steps as f64,
+        per_run * 1e9 / stats.evaluations as f64,
+    );
+}

@@ -1,0 +1,460 @@
+//! OleoStrut as an [`FmuModel`]: value-reference dispatch, the communication step with its
+//! input handling and energy bookkeeping, and the model's part of the FMU state.
+
+use model_description::{Causality, ModelInfo, Variable};
+
+use super::dynamics::{InputTrack, Inputs, Outputs, StrutSystem, N_EVENTS, N_STATES, Y_L, Y_U};
+use super::initial::initial_state;
+use super::params::Params;
+use super::physics::Strut;
+use super::variables::{self, vr};
+use crate::fmi2::bytes::{ByteReader, ByteWriter};
+use crate::fmi2::{FmuModel, Logger, StepOutcome};
+use crate::solver::{Event, Integrator, SolverError, Tolerances};
+
+/// Relative tolerance when the master does not define one (MODEL.md §12 DefaultExperiment).
+pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+
+/// Version of this model's part of the FMU state; bump it when the layout changes.
+const PAYLOAD_VERSION: u16 = 1;
+
+/// The four inputs in value-reference order.
+const INPUTS: [u32; 4] = [vr::ROAD_HEIGHT, vr::ROAD_RATE, vr::ATTACHMENT_POSITION, vr::ATTACHMENT_VELOCITY];
+
+fn inputs_from(v: [f64; 4]) -> Inputs {
+    Inputs { road_height: v[0], road_rate: v[1], attachment_position: v[2], attachment_velocity: v[3] }
+}
+
+fn inputs_to(i: &Inputs) -> [f64; 4] {
+    [i.road_height, i.road_rate, i.attachment_position, i.attachment_velocity]
+}
+
+/// The state of one OleoStrut instance.
+#[derive(Clone)]
+pub struct StrutFmu {
+    params: Params,
+    tolerance: f64,
+    start_time: f64,
+    time: f64,
+    /// Built from `params` in fmi2ExitInitializationMode.
+    strut: Option<Strut>,
+    x: [f64; N_STATES],
+    integrator: Integrator<N_STATES, N_EVENTS>,
+    /// Input values as last set by the master.
+    inputs: [f64; 4],
+    /// fmi2SetRealInputDerivatives values for the next step only.
+    input_slopes: [Option<f64>; 4],
+    /// The inputs the state was integrated with, at `time` (the extrapolated end of the last
+    /// step); their difference to `inputs` is an input jump.
+    held: [f64; 4],
+    /// Mechanical energy at the start.
+    initial_energy: f64,
+    /// Work done on the model by input jumps at communication points (road, attachment).
+    jump_work: [f64; 2],
+}
+
+impl StrutFmu {
+    fn strut(&self) -> Result<Strut, String> {
+        match &self.strut {
+            Some(s) => Ok(s.clone()),
+            None => {
+                self.params.validate().map_err(|e| e.to_string())?;
+                Ok(Strut::new(&self.params))
+            }
+        }
+    }
+
+    /// Inputs over the next step: positions are extrapolated with the rate inputs unless the
+    /// master gave derivatives (MODEL.md §6.2).
+    fn track(&self, values: [f64; 4]) -> InputTrack {
+        let default_slope = [values[1], 0.0, values[3], 0.0];
+        let mut slope = [0.0; 4];
+        for i in 0..4 {
+            slope[i] = self.input_slopes[i].unwrap_or(default_slope[i]);
+        }
+        InputTrack { t0: self.time, at_t0: inputs_from(values), slope: inputs_from(slope) }
+    }
+
+    fn system<'a>(&self, strut: &'a Strut, values: [f64; 4]) -> StrutSystem<'a> {
+        StrutSystem { strut, lift_fraction: self.params.lift_fraction, inputs: self.track(values) }
+    }
+
+    /// State at the current time: the integrated one, or the provisional initial state while
+    /// the master is still in Initialization Mode.
+    fn current_state(&self, strut: &Strut) -> Result<[f64; N_STATES], String> {
+        if self.strut.is_some() {
+            Ok(self.x)
+        } else {
+            initial_state(strut, self.params.lift_fraction, &inputs_from(self.inputs))
+        }
+    }
+
+    fn outputs(&self) -> Result<(Outputs, f64), String> {
+        let strut = self.strut()?;
+        let x = self.current_state(&strut)?;
+        let sys = self.system(&strut, self.inputs);
+        let modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, self.time, &x);
+        let balance = if self.strut.is_some() {
+            // With the held inputs, so that a jump the master just applied is not yet counted.
+            let held = self.system(&strut, self.held);
+            held.mechanical_energy(self.time, &x) - self.initial_energy
+                + StrutSystem::dissipated_minus_work(&x)
+                - self.jump_work[0]
+                - self.jump_work[1]
+        } else {
+            0.0
+        };
+        Ok((sys.outputs(self.time, &x, modes), balance))
+    }
+
+    fn real_output(&self, vr: u32) -> Result<f64, String> {
+        if let Some(v) = self.calculated_parameter(vr)? {
+            return Ok(v);
+        }
+        let (o, balance) = self.outputs()?;
+        Ok(match vr {
+            vr::STRUT_FORCE => o.strut_force,
+            vr::STROKE => o.stroke,
+            vr::STROKE_RATE => o.stroke_rate,
+            vr::GAS_FORCE => o.gas_force,
+            vr::HYDRAULIC_FORCE => o.hydraulic_force,
+            vr::FRICTION_FORCE_OUT => o.friction_force,
+            vr::STOP_FORCE => o.stop_force,
+            vr::GAS_PRESSURE => o.gas_pressure,
+            vr::TIRE_FORCE => o.tire_force,
+            vr::TIRE_DEFLECTION => o.tire_deflection,
+            vr::UPPER_POSITION => o.upper_position,
+            vr::UPPER_VELOCITY => o.upper_velocity,
+            vr::UPPER_ACCELERATION => o.upper_acceleration,
+            vr::LOWER_POSITION => o.lower_position,
+            vr::LOWER_VELOCITY => o.lower_velocity,
+            vr::LOAD_FACTOR => o.load_factor,
+            vr::ENERGY_HYDRAULIC => o.energy_hydraulic,
+            vr::ENERGY_FRICTION => o.energy_friction,
+            vr::ENERGY_ROAD_WORK => o.energy_road_work + self.jump_work[0],
+            vr::ENERGY_BALANCE_ERROR => balance,
+            _ => return Err(format!("value reference {vr} is not a Real output")),
+        })
+    }
+
+    fn calculated_parameter(&self, vr: u32) -> Result<Option<f64>, String> {
+        if !matches!(vr, vr::BREAKOVER_STROKE | vr::STATIC_STROKE | vr::STATIC_STIFFNESS) {
+            return Ok(None);
+        }
+        let strut = self.strut()?;
+        Ok(Some(match vr {
+            vr::BREAKOVER_STROKE => strut.breakover_stroke(),
+            vr::STATIC_STROKE => strut.static_stroke(),
+            _ => strut.static_stiffness(),
+        }))
+    }
+
+    /// Books the work of the jump between the held inputs and the master's new ones.
+    fn book_input_jump(&mut self, strut: &Strut) {
+        if self.held == self.inputs {
+            return;
+        }
+        let mut road_only = self.held;
+        road_only[0] = self.inputs[0];
+        road_only[1] = self.inputs[1];
+        let energy = |v: [f64; 4]| self.system(strut, v).mechanical_energy(self.time, &self.x);
+        let (e_held, e_road, e_new) = (energy(self.held), energy(road_only), energy(self.inputs));
+        self.jump_work[0] += e_road - e_held;
+        self.jump_work[1] += e_new - e_road;
+        self.held = self.inputs;
+    }
+}
+
+fn describe(event: &Event) -> (&'static str, bool) {
+    use super::dynamics::{BOTTOMING, CONTACT, STAGE2, TOP_OUT, TURBULENT};
+    match (event.index, event.rising) {
+        (CONTACT, true) => ("tyre touchdown", false),
+        (CONTACT, false) => ("tyre lift-off", false),
+        (STAGE2, true) => ("break-over: secondary chamber opens", false),
+        (STAGE2, false) => ("secondary chamber closes", false),
+        (TOP_OUT, true) => ("strut reaches the top-out stop", true),
+        (TOP_OUT, false) => ("strut leaves the top-out stop", false),
+        (BOTTOMING, true) => ("strut bottoms on the compression stop", true),
+        (BOTTOMING, false) => ("strut leaves the compression stop", false),
+        (TURBULENT, true) => ("orifice flow becomes turbulent (Merritt switch)", false),
+        (TURBULENT, false) => ("orifice flow becomes laminar (Merritt switch)", false),
+        _ => ("unknown event", false),
+    }
+}
+
+impl FmuModel for StrutFmu {
+    const INFO: &'static ModelInfo = &variables::MODEL_INFO;
+    const VARIABLES: &'static [Variable] = variables::VARIABLES;
+    const GUID: &'static str = crate::GUID;
+
+    fn new() -> Self {
+        let mut inputs = [0.0; 4];
+        for (slot, &r) in inputs.iter_mut().zip(&INPUTS) {
+            *slot = variables::VARIABLES
+                .iter()
+                .find(|v| v.value_reference == r)
+                .and_then(Variable::start_real)
+                .unwrap_or(0.0);
+        }
+        StrutFmu {
+            params: Params::default(),
+            tolerance: DEFAULT_TOLERANCE,
+            start_time: 0.0,
+            time: 0.0,
+            strut: None,
+            x: [0.0; N_STATES],
+            integrator: Integrator::new(),
+            inputs,
+            input_slopes: [None; 4],
+            held: inputs,
+            initial_energy: 0.0,
+            jump_work: [0.0; 2],
+        }
+    }
+
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) -> Result<(), String> {
+        self.tolerance = tolerance.unwrap_or(DEFAULT_TOLERANCE);
+        self.start_time = start_time;
+        self.time = start_time;
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self, log: &Logger) -> Result<(), String> {
+        self.params.validate().map_err(|e| e.to_string())?;
+        let strut = Strut::new(&self.params);
+        self.time = self.start_time;
+        self.x = initial_state(&strut, self.params.lift_fraction, &inputs_from(self.inputs))?;
+        self.held = self.inputs;
+        self.initial_energy = self.system(&strut, self.held).mechanical_energy(self.time, &self.x);
+        self.jump_work = [0.0; 2];
+        self.integrator = Integrator::new();
+        log.event(&format!(
+            "initialized at t = {}: stroke {:.6} m, break-over stroke {} m, static stroke {:.6} m",
+            self.time,
+            self.x[Y_L] - self.x[Y_U],
+            strut.breakover_stroke(),
+            strut.static_stroke()
+        ));
+        self.strut = Some(strut);
+        Ok(())
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn do_step(&mut self, h: f64, log: &Logger) -> StepOutcome {
+        let Some(strut) = self.strut.clone() else {
+            return StepOutcome::Discard("the model is not initialized".into());
+        };
+        self.book_input_jump(&strut);
+        let sys = self.system(&strut, self.inputs);
+        let tolerances = Tolerances {
+            relative: self.tolerance,
+            absolute: sys.absolute_tolerances(self.tolerance),
+            max_step: f64::INFINITY,
+        };
+        let mut t = self.time;
+        let mut modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, t, &self.x);
+        let mut warned = false;
+        let mut on_event = |e: Event| {
+            let (what, warn) = describe(&e);
+            if warn && e.time > self.start_time {
+                warned = true;
+                log.warning(&format!("t = {:.9} s: {what}", e.time));
+            } else {
+                log.event(&format!("t = {:.9} s: {what}", e.time));
+            }
+        };
+        let t_end = self.time + h;
+        let result = self.integrator.advance(&sys, &tolerances, &mut t, &mut self.x, &mut modes, t_end, &mut on_event);
+        self.held = inputs_to(&sys.inputs.at(t));
+        self.time = t;
+        self.input_slopes = [None; 4];
+        match result {
+            Ok(()) if warned => StepOutcome::CompleteWithWarning,
+            Ok(()) => StepOutcome::Complete,
+            Err(e) => StepOutcome::Discard(match e {
+                SolverError::OutOfDomain { time } | SolverError::StepSizeTooSmall { time } => format!(
+                    "the gas volume collapses at t = {time} s (stroke {:.6} m): the strut cannot \
+                     absorb this impact; state kept at the last successful time",
+                    self.x[Y_L] - self.x[Y_U]
+                ),
+                SolverError::TooManyEvents { time } => {
+                    format!("chattering switching surface at t = {time} s")
+                }
+                SolverError::NonFinite { time } => format!("non-finite state at t = {time} s"),
+            }),
+        }
+    }
+
+    fn get_real(&self, vr: u32) -> Result<f64, String> {
+        if let Some(v) = self.params.real(vr) {
+            return Ok(v);
+        }
+        if let Some(i) = INPUTS.iter().position(|&r| r == vr) {
+            return Ok(self.inputs[i]);
+        }
+        self.real_output(vr)
+    }
+
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        if let Some(i) = INPUTS.iter().position(|&r| r == vr) {
+            self.inputs[i] = value;
+            if self.strut.is_none() {
+                self.held = self.inputs; // before initialization there is nothing to jump from
+            }
+            return Ok(());
+        }
+        if self.params.set_real(vr, value) {
+            Ok(())
+        } else {
+            Err(format!("value reference {vr} is not a settable Real"))
+        }
+    }
+
+    fn get_integer(&self, vr: u32) -> Result<i32, String> {
+        self.params.integer(vr).ok_or_else(|| format!("value reference {vr} is not an Integer"))
+    }
+
+    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
+        if self.params.set_integer(vr, value) {
+            Ok(())
+        } else {
+            Err(format!("value {value} is not valid for value reference {vr}"))
+        }
+    }
+
+    fn get_boolean(&self, vr: u32) -> Result<bool, String> {
+        let (o, _) = self.outputs()?;
+        match vr {
+            vr::SECONDARY_ACTIVE => Ok(o.secondary_active),
+            vr::TIRE_IN_CONTACT => Ok(o.tire_in_contact),
+            _ => Err(format!("value reference {vr} is not a Boolean")),
+        }
+    }
+
+    fn set_boolean(&mut self, vr: u32, _value: bool) -> Result<(), String> {
+        Err(format!("value reference {vr} is not a settable Boolean"))
+    }
+
+    fn set_input_derivative(&mut self, vr: u32, _order: i32, value: f64) -> Result<(), String> {
+        let i = INPUTS.iter().position(|&r| r == vr).ok_or("not an input")?;
+        self.input_slopes[i] = Some(value);
+        Ok(())
+    }
+
+    /// First derivative along the trajectory by a central difference of the outputs, with the
+    /// modes and the inputs' extrapolation of the coming step.
+    fn output_derivative(&self, vr: u32, _order: i32) -> Result<f64, String> {
+        let strut = self.strut()?;
+        let sys = self.system(&strut, self.inputs);
+        let modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, self.time, &self.x);
+        let mut dx = [0.0; N_STATES];
+        use crate::solver::HybridSystem;
+        sys.derivative(self.time, &self.x, modes, &mut dx)
+            .map_err(|_| "the state is outside the model's domain".to_string())?;
+        let eps = 1e-6 * self.time.abs().max(1.0);
+        let at = |sign: f64| {
+            let mut x = self.x;
+            for (xi, di) in x.iter_mut().zip(&dx) {
+                *xi += sign * eps * di;
+            }
+            let mut shifted = self.clone();
+            shifted.x = x;
+            shifted.time = self.time + sign * eps;
+            shifted.inputs = inputs_to(&sys.inputs.at(shifted.time));
+            shifted.held = shifted.inputs;
+            shifted.get_real(vr)
+        };
+        Ok((at(1.0)? - at(-1.0)?) / (2.0 * eps))
+    }
+
+    fn save(&self) -> Vec<u8> {
+        let mut w = ByteWriter::new();
+        w.u16(PAYLOAD_VERSION);
+        for v in variables::VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {
+            match (self.params.real(v.value_reference), self.params.integer(v.value_reference)) {
+                (Some(x), _) => w.f64(x),
+                (_, Some(i)) => w.i32(i),
+                _ => unreachable!("every parameter is a Real or an Integer"),
+            }
+        }
+        w.f64s(&[self.tolerance, self.start_time, self.time]);
+        w.bool(self.strut.is_some());
+        w.f64s(&self.x);
+        w.f64(self.integrator.proposed_step());
+        w.f64s(&self.inputs);
+        for s in &self.input_slopes {
+            w.bool(s.is_some());
+            w.f64(s.unwrap_or(0.0));
+        }
+        w.f64s(&self.held);
+        w.f64(self.initial_energy);
+        w.f64s(&self.jump_work);
+        w.bytes
+    }
+
+    fn restore(payload: &[u8]) -> Result<Self, String> {
+        let mut r = ByteReader::new(payload);
+        let version = r.u16()?;
+        if version != PAYLOAD_VERSION {
+            return Err(format!("OleoStrut state version {version} is not supported"));
+        }
+        let mut m = StrutFmu::new();
+        for v in variables::VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {
+            let ok = if m.params.real(v.value_reference).is_some() {
+                let x = r.f64()?;
+                x.is_finite() && m.params.set_real(v.value_reference, x)
+            } else {
+                m.params.set_integer(v.value_reference, r.i32()?)
+            };
+            if !ok {
+                return Err(format!("invalid value of {} in FMU state", v.name));
+            }
+        }
+        let [tolerance, start_time, time] = r.f64s()?;
+        let initialized = r.bool()?;
+        let x: [f64; N_STATES] = r.f64s()?;
+        let proposed_step = r.f64()?;
+        let inputs: [f64; 4] = r.f64s()?;
+        let mut input_slopes = [None; 4];
+        for s in &mut input_slopes {
+            let given = r.bool()?;
+            let value = r.f64()?;
+            *s = given.then_some(value);
+        }
+        let held: [f64; 4] = r.f64s()?;
+        let initial_energy = r.f64()?;
+        let jump_work: [f64; 2] = r.f64s()?;
+        r.finish()?;
+        let numbers = [tolerance, start_time, time, proposed_step, initial_energy]
+            .into_iter()
+            .chain(x)
+            .chain(inputs)
+            .chain(held)
+            .chain(jump_work)
+            .chain(input_slopes.iter().flatten().copied());
+        if numbers.into_iter().any(|v| !v.is_finite()) {
+            return Err("non-finite number in FMU state".into());
+        }
+        if !(tolerance > 0.0 && tolerance < 1.0) || proposed_step < 0.0 {
+            return Err("invalid tolerance or step size in FMU state".into());
+        }
+        if initialized {
+            m.params.validate().map_err(|e| format!("FMU state holds an invalid {e}"))?;
+            m.strut = Some(Strut::new(&m.params));
+        }
+        m.tolerance = tolerance;
+        m.start_time = start_time;
+        m.time = time;
+        m.x = x;
+        m.integrator.set_proposed_step(proposed_step);
+        m.inputs = inputs;
+        m.input_slopes = input_slopes;
+        m.held = held;
+        m.initial_energy = initial_energy;
+        m.jump_work = jump_work;
+        Ok(m)
+    }
+}

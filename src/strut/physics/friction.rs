@@ -1,0 +1,24 @@
+//! Seal friction, MODEL.md §5.2: Coulomb friction with a tanh-smoothed sign.
+
+/// F_f = F_c tanh(ṡ / v_f), constant in pressure (the paper's eq. 6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Friction {
+    force: f64,
+    inv_velocity: f64,
+}
+
+impl Friction {
+    /// `velocity_scale` > 0 (validated).
+    pub fn new(force: f64, velocity_scale: f64) -> Friction {
+        Friction {
+            force,
+            inv_velocity: 1.0 / velocity_scale,
+        }
+    }
+
+    /// F_f(ṡ), one `tanh`.
+    #[inline]
+    pub fn force(&self, sdot: f64) -> f64 {
+        self.force * (sdot * self.inv_velocity).tanh()
+    }
+}

@@ -1,0 +1,444 @@
+// The FMI interface of OleoStrut (MODEL.md §12): the one table from which the build generates
+// modelDescription.xml and its GUID, and through which the binary resolves value references.
+//
+// This file is also compiled into build.rs, so it may use only `model_description` and itself.
+// (No inner doc comments here: they are not allowed in a module included by path.)
+
+use model_description::{
+    Capabilities, Causality, DefaultExperiment, DisplayUnit, EnumerationType, Initial,
+    Kind, LogCategory, ModelInfo, Unit, Variability, Variable,
+};
+
+/// Value references. Each is unique across all base types.
+pub mod vr {
+    pub const GRAVITY: u32 = 0;
+    pub const AMBIENT_PRESSURE: u32 = 1;
+    pub const UPPER_MASS: u32 = 2;
+    pub const LOWER_MASS: u32 = 3;
+    pub const TIRE_STIFFNESS: u32 = 4;
+    pub const TIRE_DAMPING: u32 = 5;
+    pub const STROKE_MAX: u32 = 6;
+    pub const AREA_PNEUMATIC: u32 = 7;
+    pub const AREA_HYDRAULIC: u32 = 8;
+    pub const POLYTROPIC_EXPONENT: u32 = 9;
+    pub const PRIMARY_VOLUME: u32 = 10;
+    pub const PRIMARY_PRESSURE: u32 = 11;
+    pub const SECONDARY_VOLUME: u32 = 12;
+    pub const SECONDARY_PRESSURE: u32 = 13;
+    pub const OIL_DENSITY: u32 = 14;
+    pub const OIL_VISCOSITY: u32 = 15;
+    pub const ORIFICE_DIAMETER: u32 = 16;
+    pub const ORIFICE_LENGTH: u32 = 17;
+    pub const FRICTION_FORCE: u32 = 18;
+    pub const FRICTION_VELOCITY: u32 = 19;
+    pub const STOP_STIFFNESS: u32 = 20;
+    pub const STOP_DAMPING: u32 = 21;
+    pub const SINK_SPEED: u32 = 22;
+    pub const LIFT_FRACTION: u32 = 23;
+
+    pub const ORIFICE_COUNT_COMPRESSION: u32 = 30;
+    pub const ORIFICE_COUNT_EXTENSION: u32 = 31;
+    pub const COUPLING: u32 = 32;
+    pub const INITIAL_CONDITION: u32 = 33;
+
+    pub const ROAD_HEIGHT: u32 = 40;
+    pub const ROAD_RATE: u32 = 41;
+    pub const ATTACHMENT_POSITION: u32 = 42;
+    pub const ATTACHMENT_VELOCITY: u32 = 43;
+
+    pub const STRUT_FORCE: u32 = 50;
+    pub const STROKE: u32 = 51;
+    pub const STROKE_RATE: u32 = 52;
+    pub const GAS_FORCE: u32 = 53;
+    pub const HYDRAULIC_FORCE: u32 = 54;
+    pub const FRICTION_FORCE_OUT: u32 = 55;
+    pub const STOP_FORCE: u32 = 56;
+    pub const GAS_PRESSURE: u32 = 57;
+    pub const TIRE_FORCE: u32 = 58;
+    pub const TIRE_DEFLECTION: u32 = 59;
+    pub const UPPER_POSITION: u32 = 60;
+    pub const UPPER_VELOCITY: u32 = 61;
+    pub const UPPER_ACCELERATION: u32 = 62;
+    pub const LOWER_POSITION: u32 = 63;
+    pub const LOWER_VELOCITY: u32 = 64;
+    pub const LOAD_FACTOR: u32 = 65;
+    pub const ENERGY_HYDRAULIC: u32 = 66;
+    pub const ENERGY_FRICTION: u32 = 67;
+    pub const ENERGY_ROAD_WORK: u32 = 68;
+    pub const ENERGY_BALANCE_ERROR: u32 = 69;
+
+    pub const SECONDARY_ACTIVE: u32 = 70;
+    pub const TIRE_IN_CONTACT: u32 = 71;
+
+    pub const BREAKOVER_STROKE: u32 = 80;
+    pub const STATIC_STROKE: u32 = 81;
+    pub const STATIC_STIFFNESS: u32 = 82;
+}
+
+/// Enumeration values of `coupling`.
+pub const COUPLING_STANDALONE: i32 = 1;
+pub const COUPLING_ATTACHMENT: i32 = 2;
+/// Enumeration values of `initial.condition`.
+pub const INITIAL_TOUCHDOWN: i32 = 1;
+pub const INITIAL_STATIC: i32 = 2;
+
+pub const LOG_EVENTS: &str = "logEvents";
+pub const LOG_WARNING: &str = "logStatusWarning";
+pub const LOG_DISCARD: &str = "logStatusDiscard";
+pub const LOG_ERROR: &str = "logStatusError";
+pub const LOG_FATAL: &str = "logStatusFatal";
+pub const LOG_ALL: &str = "logAll";
+
+const fn unit(name: &'static str, kg: i32, m: i32, s: i32, display: &'static [DisplayUnit]) -> Unit {
+    Unit { name, kg, m, s, display }
+}
+const fn du(name: &'static str, factor: f64) -> DisplayUnit {
+    DisplayUnit { name, factor, offset: 0.0 }
+}
+
+pub const UNITS: &[Unit] = &[
+    unit("1", 0, 0, 0, &[]),
+    unit("kg", 1, 0, 0, &[du("t", 1e-3)]),
+    unit("m", 0, 1, 0, &[du("mm", 1e3)]),
+    unit("m/s", 0, 1, -1, &[du("mm/s", 1e3)]),
+    unit("m/s2", 0, 1, -2, &[]),
+    unit("m2", 0, 2, 0, &[du("cm2", 1e4)]),
+    unit("m3", 0, 3, 0, &[du("l", 1e3)]),
+    unit("m2/s", 0, 2, -1, &[du("cSt", 1e6)]),
+    unit("kg/m3", 1, -3, 0, &[]),
+    unit("N", 1, 1, -2, &[du("kN", 1e-3)]),
+    unit("Pa", 1, -1, -2, &[du("bar", 1e-5), du("MPa", 1e-6)]),
+    unit("N/m", 1, 0, -2, &[du("kN/m", 1e-3)]),
+    unit("N.s/m", 1, 0, -1, &[du("kN.s/m", 1e-3)]),
+    unit("N.s/m2", 1, -1, -1, &[]),
+    unit("J", 1, 2, -2, &[du("kJ", 1e-3)]),
+];
+
+pub const TYPE_DEFINITIONS: &[EnumerationType] = &[
+    EnumerationType {
+        name: "CouplingMode",
+        description: "How the upper mass is represented",
+        items: &[
+            ("standalone", COUPLING_STANDALONE, "2-DOF gear: the upper mass is part of the model"),
+            ("attachment", COUPLING_ATTACHMENT, "the airframe is external and drives attachment.position/velocity"),
+        ],
+    },
+    EnumerationType {
+        name: "InitialCondition",
+        description: "Initial state of the gear",
+        items: &[
+            ("touchdown", INITIAL_TOUCHDOWN, "tyre just touching, both masses sinking at initial.sink_speed (MODEL.md 8.2)"),
+            ("static", INITIAL_STATIC, "static equilibrium under the current lift fraction (MODEL.md 8.1)"),
+        ],
+    },
+];
+
+// Parameter groups used to state exact dependencies.
+const GAS: &[&str] = &[
+    "ambient_pressure",
+    "strut.area_pneumatic",
+    "gas.polytropic_exponent",
+    "gas.primary.volume",
+    "gas.primary.pressure",
+    "gas.secondary.volume",
+    "gas.secondary.pressure",
+];
+const ORIFICE: &[&str] = &[
+    "strut.area_hydraulic",
+    "oil.density",
+    "oil.kinematic_viscosity",
+    "orifice.diameter",
+    "orifice.length",
+    "orifice.count_compression",
+    "orifice.count_extension",
+];
+const STOPS: &[&str] = &["strut.stroke_max", "stop.stiffness", "stop.damping"];
+/// Everything the total strut force is computed from.
+const STRUT: &[&str] = &[
+    "ambient_pressure",
+    "strut.area_pneumatic",
+    "gas.polytropic_exponent",
+    "gas.primary.volume",
+    "gas.primary.pressure",
+    "gas.secondary.volume",
+    "gas.secondary.pressure",
+    "strut.area_hydraulic",
+    "oil.density",
+    "oil.kinematic_viscosity",
+    "orifice.diameter",
+    "orifice.length",
+    "orifice.count_compression",
+    "orifice.count_extension",
+    "friction.force",
+    "friction.velocity_scale",
+    "strut.stroke_max",
+    "stop.stiffness",
+    "stop.damping",
+];
+/// The strut force plus what turns it into an acceleration or a load factor.
+const STRUT_AND_WEIGHT: &[&str] = &[
+    "ambient_pressure",
+    "strut.area_pneumatic",
+    "gas.polytropic_exponent",
+    "gas.primary.volume",
+    "gas.primary.pressure",
+    "gas.secondary.volume",
+    "gas.secondary.pressure",
+    "strut.area_hydraulic",
+    "oil.density",
+    "oil.kinematic_viscosity",
+    "orifice.diameter",
+    "orifice.length",
+    "orifice.count_compression",
+    "orifice.count_extension",
+    "friction.force",
+    "friction.velocity_scale",
+    "strut.stroke_max",
+    "stop.stiffness",
+    "stop.damping",
+    "gravity",
+    "upper.mass",
+    "lift_fraction",
+    "coupling",
+];
+/// The energy balance uses every physical parameter.
+const ALL_PHYSICAL: &[&str] = &[
+    "ambient_pressure",
+    "strut.area_pneumatic",
+    "gas.polytropic_exponent",
+    "gas.primary.volume",
+    "gas.primary.pressure",
+    "gas.secondary.volume",
+    "gas.secondary.pressure",
+    "strut.area_hydraulic",
+    "oil.density",
+    "oil.kinematic_viscosity",
+    "orifice.diameter",
+    "orifice.length",
+    "orifice.count_compression",
+    "orifice.count_extension",
+    "friction.force",
+    "friction.velocity_scale",
+    "strut.stroke_max",
+    "stop.stiffness",
+    "stop.damping",
+    "gravity",
+    "upper.mass",
+    "lower.mass",
+    "lift_fraction",
+    "coupling",
+    "tire.stiffness",
+    "tire.damping",
+];
+
+pub const MODEL_INFO: ModelInfo = ModelInfo {
+    model_name: "OleoStrut",
+    model_identifier: "OleoStrut",
+    description: "Double-stage oleo-pneumatic landing-gear shock absorber for rotorcraft \
+                  (2-DOF gear; after Lee, Lee & Kim, ICSV15 2008)",
+    author: "OleoStrut developers",
+    version: env!("CARGO_PKG_VERSION"),
+    copyright: "OleoStrut developers",
+    license: "MIT OR Apache-2.0",
+    generation_tool: concat!("oleostrut ", env!("CARGO_PKG_VERSION"), " (Rust)"),
+    log_categories: &[
+        LogCategory { name: LOG_EVENTS, description: "switching events: touchdown, lift-off, stops, break-over, Merritt regime" },
+        LogCategory { name: LOG_WARNING, description: "warnings, e.g. the strut hitting a stop" },
+        LogCategory { name: LOG_DISCARD, description: "steps that could not be completed" },
+        LogCategory { name: LOG_ERROR, description: "errors: bad arguments, call sequence, parameters" },
+        LogCategory { name: LOG_FATAL, description: "internal failures; the instance must be freed" },
+        LogCategory { name: LOG_ALL, description: "all of the above" },
+    ],
+    units: UNITS,
+    type_definitions: TYPE_DEFINITIONS,
+    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.5, tolerance: 1e-6, step_size: 1e-3 },
+    initial_state_knowns: &[
+        "coupling",
+        "initial.condition",
+        "initial.sink_speed",
+        "lift_fraction",
+        "gravity",
+        "upper.mass",
+        "lower.mass",
+        "ambient_pressure",
+        "strut.area_pneumatic",
+        "gas.polytropic_exponent",
+        "gas.primary.volume",
+        "gas.primary.pressure",
+        "gas.secondary.volume",
+        "gas.secondary.pressure",
+        "strut.stroke_max",
+        "stop.stiffness",
+        "tire.stiffness",
+        "road.height",
+        "attachment.position",
+        "attachment.velocity",
+    ],
+    capabilities: Capabilities {
+        can_handle_variable_communication_step_size: true,
+        can_interpolate_inputs: true,
+        max_output_derivative_order: 1,
+        can_get_and_set_fmu_state: true,
+        can_serialize_fmu_state: true,
+        can_be_instantiated_only_once_per_process: false,
+    },
+};
+
+const fn real(
+    vr: u32,
+    name: &'static str,
+    causality: Causality,
+    variability: Variability,
+    unit: &'static str,
+    display_unit: &'static str,
+    start: Option<f64>,
+    description: &'static str,
+) -> Variable {
+    let initial = match causality {
+        Causality::Parameter => Some(Initial::Exact),
+        Causality::CalculatedParameter | Causality::Output => Some(Initial::Calculated),
+        _ => None,
+    };
+    Variable {
+        name,
+        value_reference: vr,
+        description,
+        causality,
+        variability,
+        initial,
+        kind: Kind::Real { start, unit, display_unit, min: None, max: None },
+        dependencies: None,
+    }
+}
+
+const fn param(vr: u32, name: &'static str, unit: &'static str, display: &'static str, start: f64, description: &'static str) -> Variable {
+    real(vr, name, Causality::Parameter, Variability::Fixed, unit, display, Some(start), description)
+}
+
+const fn input(vr: u32, name: &'static str, unit: &'static str, display: &'static str, description: &'static str) -> Variable {
+    real(vr, name, Causality::Input, Variability::Continuous, unit, display, Some(0.0), description)
+}
+
+const fn output(
+    vr: u32,
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+    inputs: &'static [&'static str],
+    parameters: &'static [&'static str],
+) -> Variable {
+    real(vr, name, Causality::Output, Variability::Continuous, unit, display, None, description)
+        .depends(inputs, parameters, true)
+}
+
+const fn calculated(vr: u32, name: &'static str, unit: &'static str, display: &'static str, parameters: &'static [&'static str], description: &'static str) -> Variable {
+    real(vr, name, Causality::CalculatedParameter, Variability::Fixed, unit, display, None, description)
+        .depends(&[], parameters, false)
+}
+
+const fn integer_param(vr: u32, name: &'static str, start: i32, description: &'static str) -> Variable {
+    Variable {
+        name,
+        value_reference: vr,
+        description,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Integer { start: Some(start), min: Some(1), max: None },
+        dependencies: None,
+    }
+}
+
+const fn enum_param(vr: u32, name: &'static str, type_name: &'static str, start: i32, description: &'static str) -> Variable {
+    Variable {
+        name,
+        value_reference: vr,
+        description,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Enumeration { type_name, start: Some(start) },
+        dependencies: None,
+    }
+}
+
+const fn boolean_output(vr: u32, name: &'static str, description: &'static str, inputs: &'static [&'static str], parameters: &'static [&'static str]) -> Variable {
+    Variable {
+        name,
+        value_reference: vr,
+        description,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        initial: Some(Initial::Calculated),
+        kind: Kind::Boolean { start: None },
+        dependencies: None,
+    }
+    .depends(inputs, parameters, true)
+}
+
+const POS: &str = "attachment.position";
+const VEL: &str = "attachment.velocity";
+const ZR: &str = "road.height";
+const ZRD: &str = "road.rate";
+
+/// Every variable of the FMU, in the order of modelDescription.xml.
+pub const VARIABLES: &[Variable] = &[
+    param(vr::GRAVITY, "gravity", "m/s2", "", 9.80665, "Gravitational acceleration g").min(0.0),
+    param(vr::AMBIENT_PRESSURE, "ambient_pressure", "Pa", "bar", 101325.0, "Ambient (atmospheric) pressure p_atm, absolute").min(0.0),
+    param(vr::UPPER_MASS, "upper.mass", "kg", "", 3500.0, "Upper mass M_U: the airframe share carried by this gear (> 0)").min(0.0),
+    param(vr::LOWER_MASS, "lower.mass", "kg", "", 60.0, "Lower mass M_L: piston, axle, wheel and tyre (> 0)").min(0.0),
+    param(vr::TIRE_STIFFNESS, "tire.stiffness", "N/m", "kN/m", 1.2e6, "Tyre vertical stiffness k_t (> 0)").min(0.0),
+    param(vr::TIRE_DAMPING, "tire.damping", "N.s/m", "kN.s/m", 1000.0, "Tyre vertical damping c_t").min(0.0),
+    param(vr::STROKE_MAX, "strut.stroke_max", "m", "mm", 0.3, "Usable stroke s_max, from full extension to the bottoming stop (> 0)").min(0.0),
+    param(vr::AREA_PNEUMATIC, "strut.area_pneumatic", "m2", "cm2", 5.026548245743669e-3, "Pneumatic area A_a: gas volume swept per unit stroke (> 0)").min(0.0),
+    param(vr::AREA_HYDRAULIC, "strut.area_hydraulic", "m2", "cm2", 5.026548245743669e-3, "Hydraulic area A_h: oil volume pushed through the orifices per unit stroke (> 0)").min(0.0),
+    param(vr::POLYTROPIC_EXPONENT, "gas.polytropic_exponent", "1", "", 1.1, "Polytropic exponent n of both gas charges (1 = isothermal, 1.4 = adiabatic air)").min(1.0).max(1.67),
+    param(vr::PRIMARY_VOLUME, "gas.primary.volume", "m3", "l", 8.545132017764238e-4, "Primary gas volume V_10 at full extension (> 0)").min(0.0),
+    param(vr::PRIMARY_PRESSURE, "gas.primary.pressure", "Pa", "MPa", 3865646.1642102827, "Primary pre-charge pressure p_10 (absolute) at full extension (> 0)").min(0.0),
+    param(vr::SECONDARY_VOLUME, "gas.secondary.volume", "m3", "l", 7.539822368615503e-4, "Secondary gas volume V_20 behind the separator; 0 = single-stage strut").min(0.0),
+    param(vr::SECONDARY_PRESSURE, "gas.secondary.pressure", "Pa", "MPa", 8295403.319028711, "Secondary pre-charge pressure p_20 (absolute); must exceed p_10 when V_20 > 0").min(0.0),
+    param(vr::OIL_DENSITY, "oil.density", "kg/m3", "", 850.0, "Oil density rho (> 0)").min(0.0),
+    param(vr::OIL_VISCOSITY, "oil.kinematic_viscosity", "m2/s", "cSt", 1.6e-5, "Oil kinematic viscosity nu (> 0)").min(0.0),
+    param(vr::ORIFICE_DIAMETER, "orifice.diameter", "m", "mm", 5.5e-3, "Diameter d_o of one damping orifice (> 0)").min(0.0),
+    param(vr::ORIFICE_LENGTH, "orifice.length", "m", "mm", 0.01, "Length L_o of one damping orifice (short tube)").min(0.0),
+    integer_param(vr::ORIFICE_COUNT_COMPRESSION, "orifice.count_compression", 4, "Number N_c of orifices open in compression (flapper valve open)"),
+    integer_param(vr::ORIFICE_COUNT_EXTENSION, "orifice.count_extension", 1, "Number N_e of orifices open in extension (flapper valve closed)"),
+    param(vr::FRICTION_FORCE, "friction.force", "N", "kN", 300.0, "Coulomb seal friction F_c").min(0.0),
+    param(vr::FRICTION_VELOCITY, "friction.velocity_scale", "m/s", "mm/s", 1e-3, "Stroke rate v_f of the smoothed sign tanh(sdot/v_f) (> 0)").min(0.0),
+    param(vr::STOP_STIFFNESS, "stop.stiffness", "N/m", "kN/m", 1e8, "End-stop stiffness k_e (top-out and bottoming, > 0)").min(0.0),
+    param(vr::STOP_DAMPING, "stop.damping", "N.s/m2", "", 5e8, "End-stop Hunt-Crossley damping d_e (force = penetration * (k_e + d_e * rate))").min(0.0),
+    enum_param(vr::COUPLING, "coupling", "CouplingMode", COUPLING_STANDALONE, "standalone: 2-DOF gear; attachment: the airframe drives attachment.position/velocity and receives strut.force"),
+    enum_param(vr::INITIAL_CONDITION, "initial.condition", "InitialCondition", INITIAL_TOUCHDOWN, "touchdown (MODEL.md 8.2) or static equilibrium (8.1)"),
+    param(vr::SINK_SPEED, "initial.sink_speed", "m/s", "", 3.05, "Sink speed v_0 at touchdown (downward positive)").min(0.0),
+    real(vr::LIFT_FRACTION, "lift_fraction", Causality::Parameter, Variability::Tunable, "1", "", Some(2.0 / 3.0), "Rotor lift as a fraction lambda of the upper-mass weight (standalone mode only)").min(0.0),
+    input(vr::ROAD_HEIGHT, "road.height", "m", "mm", "Road height z_r under the tyre (upward positive)"),
+    input(vr::ROAD_RATE, "road.rate", "m/s", "", "Rate of change of the road height under the tyre (should be the derivative of road.height)"),
+    input(vr::ATTACHMENT_POSITION, "attachment.position", "m", "mm", "Attachment mode: vertical position y_A of the strut's upper end (same reference as upper.position)"),
+    input(vr::ATTACHMENT_VELOCITY, "attachment.velocity", "m/s", "", "Attachment mode: vertical velocity v_A of the strut's upper end"),
+    output(vr::STRUT_FORCE, "strut.force", "N", "kN", "Strut force F_s (compression positive); in attachment mode the force on the airframe, upward positive", &[POS, VEL], STRUT),
+    output(vr::STROKE, "strut.stroke", "m", "mm", "Stroke s (compression positive, 0 = fully extended)", &[POS], &[]),
+    output(vr::STROKE_RATE, "strut.stroke_rate", "m/s", "", "Stroke rate (positive while compressing)", &[VEL], &[]),
+    output(vr::GAS_FORCE, "strut.gas_force", "N", "kN", "Gas spring force F_g = (p - p_atm) A_a", &[POS], GAS),
+    output(vr::HYDRAULIC_FORCE, "strut.hydraulic_force", "N", "kN", "Orifice damping force F_h (Merritt discharge coefficient)", &[VEL], ORIFICE),
+    output(vr::FRICTION_FORCE_OUT, "strut.friction_force", "N", "kN", "Seal friction force F_f", &[VEL], &["friction.force", "friction.velocity_scale"]),
+    output(vr::STOP_FORCE, "strut.stop_force", "N", "kN", "End-stop force F_T + F_B (negative on the top-out stop)", &[POS, VEL], STOPS),
+    output(vr::GAS_PRESSURE, "gas.pressure", "Pa", "MPa", "Gas pressure p (absolute)", &[POS], GAS),
+    output(vr::TIRE_FORCE, "tire.force", "N", "kN", "Tyre force F_t (>= 0, upward on the wheel)", &[ZR, ZRD], &["tire.stiffness", "tire.damping"]),
+    output(vr::TIRE_DEFLECTION, "tire.deflection", "m", "mm", "Tyre deflection delta = z_r - y_L (compression positive)", &[ZR], &[]),
+    output(vr::UPPER_POSITION, "upper.position", "m", "mm", "Upper-mass position y_U (attachment mode: echoes attachment.position)", &[POS], &[]),
+    output(vr::UPPER_VELOCITY, "upper.velocity", "m/s", "", "Upper-mass velocity v_U (attachment mode: echoes attachment.velocity)", &[VEL], &[]),
+    output(vr::UPPER_ACCELERATION, "upper.acceleration", "m/s2", "", "Upper-mass acceleration (attachment mode: 0)", &[], STRUT_AND_WEIGHT),
+    output(vr::LOWER_POSITION, "lower.position", "m", "mm", "Lower-mass (wheel axle) position y_L", &[], &[]),
+    output(vr::LOWER_VELOCITY, "lower.velocity", "m/s", "", "Lower-mass velocity v_L", &[], &[]),
+    output(vr::LOAD_FACTOR, "load_factor", "1", "", "Load factor N = F_s / (M_U g)", &[POS, VEL], STRUT_AND_WEIGHT),
+    output(vr::ENERGY_HYDRAULIC, "energy.hydraulic", "J", "kJ", "Energy dissipated in the orifices since the start, D_h", &[], &[]),
+    output(vr::ENERGY_FRICTION, "energy.friction", "J", "kJ", "Energy dissipated by seal friction since the start, D_f", &[], &[]),
+    output(vr::ENERGY_ROAD_WORK, "energy.road_work", "J", "kJ", "Work done by the road on the tyre since the start, W_r", &[], &[]),
+    output(vr::ENERGY_BALANCE_ERROR, "energy.balance_error", "J", "", "Residual of the energy balance (MODEL.md 7): an integration-error measure", &[], ALL_PHYSICAL),
+    boolean_output(vr::SECONDARY_ACTIVE, "gas.secondary_active", "True while the separator has lifted off (s > s_b, second stage)", &[POS], GAS),
+    boolean_output(vr::TIRE_IN_CONTACT, "tire.in_contact", "True while the tyre touches the road (delta > 0)", &[ZR], &[]),
+    calculated(vr::BREAKOVER_STROKE, "strut.breakover_stroke", "m", "mm", GAS, "Break-over stroke s_b where the secondary chamber opens (1e10 m for a single stage)"),
+    calculated(vr::STATIC_STROKE, "strut.static_stroke", "m", "mm", &["gravity", "upper.mass", "ambient_pressure", "strut.area_pneumatic", "gas.polytropic_exponent", "gas.primary.volume", "gas.primary.pressure", "gas.secondary.volume", "gas.secondary.pressure"], "Static stroke s_s under the full weight M_U g (no lift, MODEL.md 8.1)"),
+    calculated(vr::STATIC_STIFFNESS, "strut.static_stiffness", "N/m", "kN/m", &["gravity", "upper.mass", "ambient_pressure", "strut.area_pneumatic", "gas.polytropic_exponent", "gas.primary.volume", "gas.primary.pressure", "gas.secondary.volume", "gas.secondary.pressure"], "Gas-spring tangent stiffness K_s at the static stroke"),
+];
