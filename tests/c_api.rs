@@ -35,7 +35,17 @@ impl Fmu {
         let log = Box::new(Log::default());
         let functions = callbacks(&log);
         let (name, guid) = (c(name), c(guid));
-        let c = unsafe { lib().fmi2Instantiate(name.as_ptr(), kind, guid.as_ptr(), ptr::null(), &functions, 0, 0) };
+        let c = unsafe {
+            lib().fmi2Instantiate(
+                name.as_ptr(),
+                kind,
+                guid.as_ptr(),
+                ptr::null(),
+                &functions,
+                0,
+                0,
+            )
+        };
         if c.is_null() {
             Err(log)
         } else {
@@ -44,7 +54,16 @@ impl Fmu {
     }
 
     fn setup(&self, tolerance: Option<f64>) -> fmi2Status {
-        unsafe { lib().fmi2SetupExperiment(self.c, tolerance.is_some() as i32, tolerance.unwrap_or(0.0), 0.0, 0, 0.0) }
+        unsafe {
+            lib().fmi2SetupExperiment(
+                self.c,
+                tolerance.is_some() as i32,
+                tolerance.unwrap_or(0.0),
+                0.0,
+                0,
+                0.0,
+            )
+        }
     }
     fn enter(&self) -> fmi2Status {
         unsafe { lib().fmi2EnterInitializationMode(self.c) }
@@ -65,7 +84,12 @@ impl Fmu {
     }
     fn get(&self, r: u32) -> f64 {
         let mut v = f64::NAN;
-        assert_eq!(unsafe { lib().fmi2GetReal(self.c, &r, 1, &mut v) }, OK, "get {r}: {:?}", self.log.texts());
+        assert_eq!(
+            unsafe { lib().fmi2GetReal(self.c, &r, 1, &mut v) },
+            OK,
+            "get {r}: {:?}",
+            self.log.texts()
+        );
         v
     }
     fn try_get(&self, r: u32) -> (fmi2Status, f64) {
@@ -84,7 +108,11 @@ impl Fmu {
         (0..n)
             .map(|k| {
                 let s = self.step(t0 + k as f64 * h, h);
-                assert!(s == OK || s == WARNING, "step {k}: {s} {:?}", self.log.texts());
+                assert!(
+                    s == OK || s == WARNING,
+                    "step {k}: {s} {:?}",
+                    self.log.texts()
+                );
                 self.get(vr::STRUT_FORCE)
             })
             .collect()
@@ -96,7 +124,10 @@ impl Fmu {
             let mut n = 0usize;
             assert_eq!(lib().fmi2SerializedFMUstateSize(self.c, s, &mut n), OK);
             let mut bytes = vec![0u8; n];
-            assert_eq!(lib().fmi2SerializeFMUstate(self.c, s, bytes.as_mut_ptr() as *mut fmi2Byte, n), OK);
+            assert_eq!(
+                lib().fmi2SerializeFMUstate(self.c, s, bytes.as_mut_ptr() as *mut fmi2Byte, n),
+                OK
+            );
             assert_eq!(lib().fmi2FreeFMUstate(self.c, &mut s), OK);
             assert!(s.is_null());
             bytes
@@ -105,7 +136,12 @@ impl Fmu {
     fn restore_bytes(&self, bytes: &[u8]) -> fmi2Status {
         unsafe {
             let mut s: fmi2FMUstate = ptr::null_mut();
-            let status = lib().fmi2DeSerializeFMUstate(self.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s);
+            let status = lib().fmi2DeSerializeFMUstate(
+                self.c,
+                bytes.as_ptr() as *const fmi2Byte,
+                bytes.len(),
+                &mut s,
+            );
             if status != OK {
                 assert!(s.is_null());
                 return status;
@@ -127,46 +163,131 @@ impl Drop for Fmu {
 fn exports_every_co_simulation_function() {
     let l = lib();
     let present = [
-        l.fmi2GetTypesPlatform.is_ok(), l.fmi2GetVersion.is_ok(), l.fmi2SetDebugLogging.is_ok(),
-        l.fmi2Instantiate.is_ok(), l.fmi2FreeInstance.is_ok(), l.fmi2SetupExperiment.is_ok(),
-        l.fmi2EnterInitializationMode.is_ok(), l.fmi2ExitInitializationMode.is_ok(), l.fmi2Terminate.is_ok(),
-        l.fmi2Reset.is_ok(), l.fmi2GetReal.is_ok(), l.fmi2GetInteger.is_ok(), l.fmi2GetBoolean.is_ok(),
-        l.fmi2GetString.is_ok(), l.fmi2SetReal.is_ok(), l.fmi2SetInteger.is_ok(), l.fmi2SetBoolean.is_ok(),
-        l.fmi2SetString.is_ok(), l.fmi2GetFMUstate.is_ok(), l.fmi2SetFMUstate.is_ok(), l.fmi2FreeFMUstate.is_ok(),
-        l.fmi2SerializedFMUstateSize.is_ok(), l.fmi2SerializeFMUstate.is_ok(), l.fmi2DeSerializeFMUstate.is_ok(),
-        l.fmi2GetDirectionalDerivative.is_ok(), l.fmi2SetRealInputDerivatives.is_ok(),
-        l.fmi2GetRealOutputDerivatives.is_ok(), l.fmi2DoStep.is_ok(), l.fmi2CancelStep.is_ok(),
-        l.fmi2GetStatus.is_ok(), l.fmi2GetRealStatus.is_ok(), l.fmi2GetIntegerStatus.is_ok(),
-        l.fmi2GetBooleanStatus.is_ok(), l.fmi2GetStringStatus.is_ok(),
+        l.fmi2GetTypesPlatform.is_ok(),
+        l.fmi2GetVersion.is_ok(),
+        l.fmi2SetDebugLogging.is_ok(),
+        l.fmi2Instantiate.is_ok(),
+        l.fmi2FreeInstance.is_ok(),
+        l.fmi2SetupExperiment.is_ok(),
+        l.fmi2EnterInitializationMode.is_ok(),
+        l.fmi2ExitInitializationMode.is_ok(),
+        l.fmi2Terminate.is_ok(),
+        l.fmi2Reset.is_ok(),
+        l.fmi2GetReal.is_ok(),
+        l.fmi2GetInteger.is_ok(),
+        l.fmi2GetBoolean.is_ok(),
+        l.fmi2GetString.is_ok(),
+        l.fmi2SetReal.is_ok(),
+        l.fmi2SetInteger.is_ok(),
+        l.fmi2SetBoolean.is_ok(),
+        l.fmi2SetString.is_ok(),
+        l.fmi2GetFMUstate.is_ok(),
+        l.fmi2SetFMUstate.is_ok(),
+        l.fmi2FreeFMUstate.is_ok(),
+        l.fmi2SerializedFMUstateSize.is_ok(),
+        l.fmi2SerializeFMUstate.is_ok(),
+        l.fmi2DeSerializeFMUstate.is_ok(),
+        l.fmi2GetDirectionalDerivative.is_ok(),
+        l.fmi2SetRealInputDerivatives.is_ok(),
+        l.fmi2GetRealOutputDerivatives.is_ok(),
+        l.fmi2DoStep.is_ok(),
+        l.fmi2CancelStep.is_ok(),
+        l.fmi2GetStatus.is_ok(),
+        l.fmi2GetRealStatus.is_ok(),
+        l.fmi2GetIntegerStatus.is_ok(),
+        l.fmi2GetBooleanStatus.is_ok(),
+        l.fmi2GetStringStatus.is_ok(),
     ];
     assert!(present.iter().all(|&p| p), "{present:?}");
     unsafe {
-        assert_eq!(std::ffi::CStr::from_ptr(l.fmi2GetVersion()).to_str().unwrap(), "2.0");
-        assert_eq!(std::ffi::CStr::from_ptr(l.fmi2GetTypesPlatform()).to_str().unwrap(), "default");
+        assert_eq!(
+            std::ffi::CStr::from_ptr(l.fmi2GetVersion())
+                .to_str()
+                .unwrap(),
+            "2.0"
+        );
+        assert_eq!(
+            std::ffi::CStr::from_ptr(l.fmi2GetTypesPlatform())
+                .to_str()
+                .unwrap(),
+            "default"
+        );
     }
 }
 
 #[test]
 fn instantiate_checks_guid_and_type_and_passes_environment_back() {
-    let log = Fmu::try_new("wrong", "{00000000-0000-0000-0000-000000000000}", fmi2Type_fmi2CoSimulation).err().expect("refused");
+    let log = Fmu::try_new(
+        "wrong",
+        "{00000000-0000-0000-0000-000000000000}",
+        fmi2Type_fmi2CoSimulation,
+    )
+    .err()
+    .expect("refused");
     assert!(log.contains("GUID mismatch"), "{:?}", log.texts());
     let msgs = log.messages.lock().unwrap().clone();
     assert_eq!(msgs[0].instance, "wrong");
     assert_eq!(msgs[0].status, ERROR);
     assert_eq!(msgs[0].category, "logStatusError");
-    let log = Fmu::try_new("me", oleostrut::GUID, fmi2Type_fmi2ModelExchange).err().expect("refused");
+    let log = Fmu::try_new("me", oleostrut::GUID, fmi2Type_fmi2ModelExchange)
+        .err()
+        .expect("refused");
     assert!(log.contains("Co-Simulation"), "{:?}", log.texts());
     // A NULL logger is allowed; errors then go nowhere, but nothing crashes.
-    let functions = fmi2CallbackFunctions { logger: None, allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: ptr::null_mut() };
+    let functions = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: ptr::null_mut(),
+    };
     let (name, guid) = (c("quiet"), c(oleostrut::GUID));
     unsafe {
-        let inst = lib().fmi2Instantiate(name.as_ptr(), fmi2Type_fmi2CoSimulation, guid.as_ptr(), ptr::null(), &functions, 0, 0);
+        let inst = lib().fmi2Instantiate(
+            name.as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            guid.as_ptr(),
+            ptr::null(),
+            &functions,
+            0,
+            0,
+        );
         assert!(!inst.is_null());
         assert_eq!(lib().fmi2DoStep(inst, 0.0, 0.1, 1), ERROR); // illegal: not initialized
         lib().fmi2FreeInstance(inst);
-        assert!(lib().fmi2Instantiate(ptr::null(), fmi2Type_fmi2CoSimulation, guid.as_ptr(), ptr::null(), &functions, 0, 0).is_null());
-        assert!(lib().fmi2Instantiate(name.as_ptr(), fmi2Type_fmi2CoSimulation, ptr::null(), ptr::null(), &functions, 0, 0).is_null());
-        assert!(lib().fmi2Instantiate(name.as_ptr(), fmi2Type_fmi2CoSimulation, guid.as_ptr(), ptr::null(), ptr::null(), 0, 0).is_null());
+        assert!(lib()
+            .fmi2Instantiate(
+                ptr::null(),
+                fmi2Type_fmi2CoSimulation,
+                guid.as_ptr(),
+                ptr::null(),
+                &functions,
+                0,
+                0
+            )
+            .is_null());
+        assert!(lib()
+            .fmi2Instantiate(
+                name.as_ptr(),
+                fmi2Type_fmi2CoSimulation,
+                ptr::null(),
+                ptr::null(),
+                &functions,
+                0,
+                0
+            )
+            .is_null());
+        assert!(lib()
+            .fmi2Instantiate(
+                name.as_ptr(),
+                fmi2Type_fmi2CoSimulation,
+                guid.as_ptr(),
+                ptr::null(),
+                ptr::null(),
+                0,
+                0
+            )
+            .is_null());
     }
 }
 
@@ -174,9 +295,16 @@ fn instantiate_checks_guid_and_type_and_passes_environment_back() {
 fn call_sequence_is_enforced() {
     let f = Fmu::new("seq");
     assert_eq!(f.step(0.0, 1e-3), ERROR);
-    assert!(f.log.contains("fmi2DoStep: illegal call sequence in state Instantiated"), "{:?}", f.log.texts());
+    assert!(
+        f.log
+            .contains("fmi2DoStep: illegal call sequence in state Instantiated"),
+        "{:?}",
+        f.log.texts()
+    );
     assert_eq!(f.exit(), ERROR);
-    assert!(f.log.contains("fmi2ExitInitializationMode: illegal call sequence in state Instantiated"));
+    assert!(f
+        .log
+        .contains("fmi2ExitInitializationMode: illegal call sequence in state Instantiated"));
     assert_eq!(f.try_get(vr::STRUT_FORCE).0, ERROR);
     assert_eq!(f.setup(Some(1e-6)), OK);
     assert_eq!(f.enter(), OK);
@@ -184,7 +312,10 @@ fn call_sequence_is_enforced() {
     assert_eq!(f.enter(), ERROR);
     // Initial unknowns are available in Initialization Mode.
     let s0 = f.get(vr::STROKE);
-    assert!(s0 < 0.0 && s0 > -1e-3, "touchdown stroke on the top-out stop: {s0}");
+    assert!(
+        s0 < 0.0 && s0 > -1e-3,
+        "touchdown stroke on the top-out stop: {s0}"
+    );
     assert_eq!(f.exit(), OK);
     assert_eq!(f.exit(), ERROR);
     assert_eq!(unsafe { lib().fmi2CancelStep(f.c) }, ERROR);
@@ -204,23 +335,32 @@ fn bad_arguments_are_refused_and_change_nothing() {
     let force = f.get(vr::STRUT_FORCE);
     // NaN and infinite inputs.
     assert_eq!(f.set(vr::ROAD_HEIGHT, f64::NAN), ERROR);
-    assert!(f.log.contains("road.height = NaN is not a finite number"), "{:?}", f.log.texts());
+    assert!(
+        f.log.contains("road.height = NaN is not a finite number"),
+        "{:?}",
+        f.log.texts()
+    );
     assert_eq!(f.set(vr::ATTACHMENT_VELOCITY, f64::INFINITY), ERROR);
     // An array with one bad value is refused whole.
     let refs = [vr::ROAD_HEIGHT, vr::ROAD_RATE];
     let vals = [0.01, f64::NAN];
-    assert_eq!(unsafe { lib().fmi2SetReal(f.c, refs.as_ptr(), 2, vals.as_ptr()) }, ERROR);
+    assert_eq!(
+        unsafe { lib().fmi2SetReal(f.c, refs.as_ptr(), 2, vals.as_ptr()) },
+        ERROR
+    );
     assert_eq!(f.get(vr::ROAD_HEIGHT), 0.0);
     // Unknown value references, wrong types.
     assert_eq!(f.set(9999, 1.0), ERROR);
     assert!(f.log.contains("unknown value reference 9999"));
     assert_eq!(f.try_get(vr::COUPLING).0, ERROR); // an Integer through fmi2GetReal
-    // Outputs, calculated and fixed parameters cannot be set now.
+                                                  // Outputs, calculated and fixed parameters cannot be set now.
     assert_eq!(f.set(vr::STRUT_FORCE, 1.0), ERROR);
     assert!(f.log.contains("cannot set strut.force"));
     assert_eq!(f.set(vr::STATIC_STROKE, 1.0), ERROR);
     assert_eq!(f.set(vr::UPPER_MASS, 4000.0), ERROR);
-    assert!(f.log.contains("cannot set fixed parameter upper.mass after initialization"));
+    assert!(f
+        .log
+        .contains("cannot set fixed parameter upper.mass after initialization"));
     // Step arguments.
     assert_eq!(f.step(0.01, 0.0), ERROR);
     assert_eq!(f.step(0.01, -1e-3), ERROR);
@@ -229,13 +369,22 @@ fn bad_arguments_are_refused_and_change_nothing() {
     assert!(f.log.contains("does not match the FMU time"));
     // NULL pointers.
     unsafe {
-        assert_eq!(lib().fmi2GetReal(f.c, ptr::null(), 1, ptr::null_mut()), ERROR);
+        assert_eq!(
+            lib().fmi2GetReal(f.c, ptr::null(), 1, ptr::null_mut()),
+            ERROR
+        );
         assert_eq!(lib().fmi2SetReal(f.c, ptr::null(), 1, ptr::null()), ERROR);
-        assert_eq!(lib().fmi2GetReal(ptr::null_mut(), ptr::null(), 0, ptr::null_mut()), ERROR);
+        assert_eq!(
+            lib().fmi2GetReal(ptr::null_mut(), ptr::null(), 0, ptr::null_mut()),
+            ERROR
+        );
         assert_eq!(lib().fmi2GetFMUstate(f.c, ptr::null_mut()), ERROR);
         assert_eq!(lib().fmi2SetFMUstate(f.c, ptr::null_mut()), ERROR);
         let mut t = 0.0;
-        assert_eq!(lib().fmi2GetRealStatus(f.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t), OK);
+        assert_eq!(
+            lib().fmi2GetRealStatus(f.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t),
+            OK
+        );
         assert!((t - 0.01).abs() < 1e-12);
     }
     assert_eq!(f.state_bytes(), before, "a refused call changed the state");
@@ -263,12 +412,20 @@ fn impossible_parameters_are_refused_at_exit_initialization() {
     assert_eq!(f.enter(), OK);
     // Out of the declared range: refused at once.
     assert_eq!(f.set(vr::UPPER_MASS, -1.0), ERROR);
-    assert!(f.log.contains("upper.mass = -1 kg is below its minimum 0"), "{:?}", f.log.texts());
+    assert!(
+        f.log.contains("upper.mass = -1 kg is below its minimum 0"),
+        "{:?}",
+        f.log.texts()
+    );
     assert_eq!(f.set_int(vr::COUPLING, 7), ERROR);
     // p_20 <= p_10 with a secondary chamber: refused when leaving Initialization Mode.
     assert_eq!(f.set(vr::SECONDARY_PRESSURE, 3.0e6), OK);
     assert_eq!(f.exit(), ERROR);
-    assert!(f.log.contains("gas.secondary.pressure"), "{:?}", f.log.texts());
+    assert!(
+        f.log.contains("gas.secondary.pressure"),
+        "{:?}",
+        f.log.texts()
+    );
     // Fix it and carry on from the same state.
     assert_eq!(f.set(vr::SECONDARY_PRESSURE, 8.295403319028711e6), OK);
     assert_eq!(f.exit(), OK);
@@ -297,7 +454,10 @@ fn two_instances_with_different_parameters_are_independent() {
     }
     let fr = reference.run(0.0, 1e-3, 300);
     assert_eq!(fd, fr, "interleaving another instance changed the result");
-    assert!(fd.iter().zip(&fs).any(|(a, b)| (a - b).abs() > 1e3), "single and double stage should differ");
+    assert!(
+        fd.iter().zip(&fs).any(|(a, b)| (a - b).abs() > 1e3),
+        "single and double stage should differ"
+    );
     assert!((single.get(vr::STATIC_STROKE) - 0.220).abs() < 2e-3);
     assert!((double.get(vr::STATIC_STROKE) - 0.070).abs() < 2e-3);
 }
@@ -401,7 +561,10 @@ fn gas_collapse_gives_discard_with_status_queries() {
     assert!(f.log.contains("gas volume"), "{:?}", f.log.texts());
     unsafe {
         let mut terminated = 0;
-        assert_eq!(lib().fmi2GetBooleanStatus(f.c, fmi2StatusKind_fmi2Terminated, &mut terminated), OK);
+        assert_eq!(
+            lib().fmi2GetBooleanStatus(f.c, fmi2StatusKind_fmi2Terminated, &mut terminated),
+            OK
+        );
         assert_eq!(terminated, 1);
     }
     assert_eq!(last_time(&f), 1e-3);
@@ -421,17 +584,43 @@ fn last_time(f: &Fmu) -> f64 {
 fn debug_logging_categories_are_honoured() {
     let f = Fmu::initialized("logging");
     f.run(0.0, 1e-3, 30);
-    assert!(!f.log.messages.lock().unwrap().iter().any(|m| m.category == "logEvents"), "events are off by default");
+    assert!(
+        !f.log
+            .messages
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|m| m.category == "logEvents"),
+        "events are off by default"
+    );
     let events = [c("logEvents")];
     let ptrs = [events[0].as_ptr()];
-    assert_eq!(unsafe { lib().fmi2SetDebugLogging(f.c, 1, 1, ptrs.as_ptr()) }, OK);
+    assert_eq!(
+        unsafe { lib().fmi2SetDebugLogging(f.c, 1, 1, ptrs.as_ptr()) },
+        OK
+    );
     f.run(0.03, 1e-3, 300);
-    assert!(f.log.messages.lock().unwrap().iter().any(|m| m.category == "logEvents" && m.text.contains("break-over")), "{:?}", f.log.texts());
+    assert!(
+        f.log
+            .messages
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|m| m.category == "logEvents" && m.text.contains("break-over")),
+        "{:?}",
+        f.log.texts()
+    );
     let bogus = [c("logNonsense")];
     let ptrs = [bogus[0].as_ptr()];
-    assert_eq!(unsafe { lib().fmi2SetDebugLogging(f.c, 1, 1, ptrs.as_ptr()) }, ERROR);
+    assert_eq!(
+        unsafe { lib().fmi2SetDebugLogging(f.c, 1, 1, ptrs.as_ptr()) },
+        ERROR
+    );
     // Switching errors off silences them.
-    assert_eq!(unsafe { lib().fmi2SetDebugLogging(f.c, 0, 0, ptr::null()) }, OK);
+    assert_eq!(
+        unsafe { lib().fmi2SetDebugLogging(f.c, 0, 0, ptr::null()) },
+        OK
+    );
     f.log.clear();
     assert_eq!(f.set(9999, 0.0), ERROR);
     assert!(f.log.texts().is_empty());
@@ -445,15 +634,49 @@ fn input_and_output_derivatives() {
         let refs = [vr::STROKE, vr::LOWER_POSITION];
         let orders = [1, 1];
         let mut d = [0.0; 2];
-        assert_eq!(lib().fmi2GetRealOutputDerivatives(f.c, refs.as_ptr(), 2, orders.as_ptr(), d.as_mut_ptr()), OK);
+        assert_eq!(
+            lib().fmi2GetRealOutputDerivatives(
+                f.c,
+                refs.as_ptr(),
+                2,
+                orders.as_ptr(),
+                d.as_mut_ptr()
+            ),
+            OK
+        );
         let rate = f.get(vr::STROKE_RATE);
-        assert!((d[0] - rate).abs() < 1e-6 * rate.abs().max(1.0), "d stroke/dt {} vs stroke rate {rate}", d[0]);
+        assert!(
+            (d[0] - rate).abs() < 1e-6 * rate.abs().max(1.0),
+            "d stroke/dt {} vs stroke rate {rate}",
+            d[0]
+        );
         assert!((d[1] - f.get(vr::LOWER_VELOCITY)).abs() < 1e-6);
         let two = [2];
-        assert_eq!(lib().fmi2GetRealOutputDerivatives(f.c, refs.as_ptr(), 1, two.as_ptr(), d.as_mut_ptr()), ERROR);
+        assert_eq!(
+            lib().fmi2GetRealOutputDerivatives(f.c, refs.as_ptr(), 1, two.as_ptr(), d.as_mut_ptr()),
+            ERROR
+        );
         let inputs = [vr::ROAD_HEIGHT];
         let one = [1];
-        assert_eq!(lib().fmi2SetRealInputDerivatives(f.c, inputs.as_ptr(), 1, one.as_ptr(), [0.1].as_ptr()), OK);
-        assert_eq!(lib().fmi2SetRealInputDerivatives(f.c, [vr::STRUT_FORCE].as_ptr(), 1, one.as_ptr(), [0.1].as_ptr()), ERROR);
+        assert_eq!(
+            lib().fmi2SetRealInputDerivatives(
+                f.c,
+                inputs.as_ptr(),
+                1,
+                one.as_ptr(),
+                [0.1].as_ptr()
+            ),
+            OK
+        );
+        assert_eq!(
+            lib().fmi2SetRealInputDerivatives(
+                f.c,
+                [vr::STRUT_FORCE].as_ptr(),
+                1,
+                one.as_ptr(),
+                [0.1].as_ptr()
+            ),
+            ERROR
+        );
     }
 }

@@ -186,7 +186,11 @@ impl Variable {
         parameters: &'static [&'static str],
         state: bool,
     ) -> Self {
-        self.dependencies = Some(Dependencies { inputs, parameters, state });
+        self.dependencies = Some(Dependencies {
+            inputs,
+            parameters,
+            state,
+        });
         self
     }
 }
@@ -246,15 +250,24 @@ pub fn check_table(info: &ModelInfo, vars: &[Variable]) -> Result<(), String> {
             }
         }
         match a.kind {
-            Kind::Real { start, unit, display_unit, min, max } => {
+            Kind::Real {
+                start,
+                unit,
+                display_unit,
+                min,
+                max,
+            } => {
                 if !unit.is_empty() {
-                    let u = info
-                        .units
-                        .iter()
-                        .find(|u| u.name == unit)
-                        .ok_or_else(|| format!("{}: unit {unit} not in UnitDefinitions", a.name))?;
-                    if !display_unit.is_empty() && !u.display.iter().any(|d| d.name == display_unit) {
-                        return Err(format!("{}: display unit {display_unit} not defined", a.name));
+                    let u =
+                        info.units.iter().find(|u| u.name == unit).ok_or_else(|| {
+                            format!("{}: unit {unit} not in UnitDefinitions", a.name)
+                        })?;
+                    if !display_unit.is_empty() && !u.display.iter().any(|d| d.name == display_unit)
+                    {
+                        return Err(format!(
+                            "{}: display unit {display_unit} not defined",
+                            a.name
+                        ));
                     }
                 }
                 if let Some(s) = start {
@@ -266,7 +279,10 @@ pub fn check_table(info: &ModelInfo, vars: &[Variable]) -> Result<(), String> {
             Kind::Enumeration { type_name, .. }
                 if !info.type_definitions.iter().any(|t| t.name == type_name) =>
             {
-                return Err(format!("{}: enumeration type {type_name} not defined", a.name));
+                return Err(format!(
+                    "{}: enumeration type {type_name} not defined",
+                    a.name
+                ));
             }
             _ => {}
         }
@@ -279,7 +295,10 @@ pub fn check_table(info: &ModelInfo, vars: &[Variable]) -> Result<(), String> {
                 | Kind::Boolean { start: None }
         );
         if needs_start && !has_start {
-            return Err(format!("{}: parameters and inputs need a start value", a.name));
+            return Err(format!(
+                "{}: parameters and inputs need a start value",
+                a.name
+            ));
         }
         if let Some(d) = a.dependencies {
             for n in d.inputs.iter().chain(d.parameters) {
@@ -288,11 +307,17 @@ pub fn check_table(info: &ModelInfo, vars: &[Variable]) -> Result<(), String> {
                     .find(|v| v.name == *n)
                     .ok_or_else(|| format!("{}: dependency {n} is not a variable", a.name))?;
                 if !matches!(known.causality, Causality::Input | Causality::Parameter) {
-                    return Err(format!("{}: dependency {n} is not an input or parameter", a.name));
+                    return Err(format!(
+                        "{}: dependency {n} is not an input or parameter",
+                        a.name
+                    ));
                 }
             }
             for n in d.inputs {
-                if vars.iter().any(|v| v.name == *n && v.causality != Causality::Input) {
+                if vars
+                    .iter()
+                    .any(|v| v.name == *n && v.causality != Causality::Input)
+                {
                     return Err(format!("{}: {n} listed as input dependency", a.name));
                 }
             }

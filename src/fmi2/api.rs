@@ -63,10 +63,15 @@ unsafe fn call<M: FmuModel + Clone>(
     }
     if !allowed.contains(inst.phase) {
         if inst.phase == Phase::Fatal {
-            inst.logger.fatal(&format!("{function}: the instance failed fatally; only fmi2FreeInstance is allowed"));
+            inst.logger.fatal(&format!(
+                "{function}: the instance failed fatally; only fmi2FreeInstance is allowed"
+            ));
             return FATAL;
         }
-        inst.logger.error(&format!("{function}: illegal call sequence in state {}", inst.phase));
+        inst.logger.error(&format!(
+            "{function}: illegal call sequence in state {}",
+            inst.phase
+        ));
         return ERROR;
     }
     match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
@@ -77,7 +82,10 @@ unsafe fn call<M: FmuModel + Clone>(
         }
         Err(payload) => {
             inst.phase = Phase::Fatal;
-            inst.logger.fatal(&format!("{function}: internal error: {}", panic_message(&*payload)));
+            inst.logger.fatal(&format!(
+                "{function}: internal error: {}",
+                panic_message(&*payload)
+            ));
             FATAL
         }
     }
@@ -89,7 +97,9 @@ unsafe fn c_str<'a>(s: fmi2String, what: &str) -> Result<&'a str, String> {
     if s.is_null() {
         return Err(format!("{what} must not be NULL"));
     }
-    CStr::from_ptr(s).to_str().map_err(|_| format!("{what} is not valid UTF-8"))
+    CStr::from_ptr(s)
+        .to_str()
+        .map_err(|_| format!("{what} is not valid UTF-8"))
 }
 
 /// # Safety
@@ -113,7 +123,11 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T
 }
 
 impl<M: FmuModel + Clone> Instance<M> {
-    fn variable(&self, vr: fmi2ValueReference, base: BaseType) -> Result<&'static Variable, String> {
+    fn variable(
+        &self,
+        vr: fmi2ValueReference,
+        base: BaseType,
+    ) -> Result<&'static Variable, String> {
         self.by_reference
             .get(vr as usize)
             .copied()
@@ -128,9 +142,10 @@ impl<M: FmuModel + Clone> Instance<M> {
         match (v.causality, v.variability, self.phase) {
             (Causality::Input, ..) | (Causality::Parameter, Variability::Tunable, _) => Ok(()),
             (Causality::Parameter, _, Phase::Instantiated | Phase::InitializationMode) => Ok(()),
-            (Causality::Parameter, ..) => {
-                Err(format!("cannot set fixed parameter {} after initialization", v.name))
-            }
+            (Causality::Parameter, ..) => Err(format!(
+                "cannot set fixed parameter {} after initialization",
+                v.name
+            )),
             (causality, ..) => Err(format!("cannot set {} (causality {causality:?})", v.name)),
         }
     }
@@ -187,11 +202,18 @@ fn check_integer<M: FmuModel>(v: &Variable, x: i32) -> Result<(), String> {
             Ok(())
         }
         Kind::Enumeration { type_name, .. } => {
-            let items = M::INFO.type_definitions.iter().find(|t| t.name == type_name).map(|t| t.items);
+            let items = M::INFO
+                .type_definitions
+                .iter()
+                .find(|t| t.name == type_name)
+                .map(|t| t.items);
             if items.is_some_and(|items| items.iter().any(|&(_, value, _)| value == x)) {
                 Ok(())
             } else {
-                Err(format!("{} = {x} is not a value of enumeration {type_name}", v.name))
+                Err(format!(
+                    "{} = {x} is not a value of enumeration {type_name}",
+                    v.name
+                ))
             }
         }
         _ => Ok(()),
@@ -227,32 +249,44 @@ pub unsafe fn instantiate<M: FmuModel + Clone>(
         logger.error(&format!("fmi2Instantiate: {message}"));
         ptr::null_mut()
     };
-    let result = catch_unwind(AssertUnwindSafe(|| -> Result<(M, Vec<Option<usize>>), String> {
-        c_str(instance_name, "instanceName")?;
-        if fmu_type != fmi2Type_fmi2CoSimulation {
-            return Err(format!(
+    let result = catch_unwind(AssertUnwindSafe(
+        || -> Result<(M, Vec<Option<usize>>), String> {
+            c_str(instance_name, "instanceName")?;
+            if fmu_type != fmi2Type_fmi2CoSimulation {
+                return Err(format!(
                 "{} is a Co-Simulation FMU; fmuType {fmu_type} (Model Exchange) is not supported",
                 M::INFO.model_identifier
             ));
-        }
-        let their_guid = c_str(guid, "fmuGUID")?;
-        if their_guid != M::GUID {
-            return Err(format!(
-                "GUID mismatch: the importer expects {their_guid} but this binary is {}; \
+            }
+            let their_guid = c_str(guid, "fmuGUID")?;
+            if their_guid != M::GUID {
+                return Err(format!(
+                    "GUID mismatch: the importer expects {their_guid} but this binary is {}; \
                  modelDescription.xml and binary are from different builds",
-                M::GUID
-            ));
-        }
-        let max_vr = M::VARIABLES.iter().map(|v| v.value_reference as usize).max().unwrap_or(0);
-        let mut by_reference = vec![None; max_vr + 1];
-        for (i, v) in M::VARIABLES.iter().enumerate() {
-            by_reference[v.value_reference as usize] = Some(i);
-        }
-        Ok((M::new(), by_reference))
-    }));
+                    M::GUID
+                ));
+            }
+            let max_vr = M::VARIABLES
+                .iter()
+                .map(|v| v.value_reference as usize)
+                .max()
+                .unwrap_or(0);
+            let mut by_reference = vec![None; max_vr + 1];
+            for (i, v) in M::VARIABLES.iter().enumerate() {
+                by_reference[v.value_reference as usize] = Some(i);
+            }
+            Ok((M::new(), by_reference))
+        },
+    ));
     match result {
         Ok(Ok((model, by_reference))) => {
-            let inst = Instance { tag: INSTANCE_TAG, logger, phase: Phase::Instantiated, model, by_reference };
+            let inst = Instance {
+                tag: INSTANCE_TAG,
+                logger,
+                phase: Phase::Instantiated,
+                model,
+                by_reference,
+            };
             Box::into_raw(Box::new(inst)) as fmi2Component
         }
         Ok(Err(message)) => refuse(message),
@@ -311,7 +345,9 @@ pub unsafe fn setup_experiment<M: FmuModel + Clone>(
             return Err(format!("startTime {start_time} is not finite"));
         }
         if stop_time_defined != 0 && !(stop_time.is_finite() && stop_time >= start_time) {
-            return Err(format!("stopTime {stop_time} must be finite and >= startTime {start_time}"));
+            return Err(format!(
+                "stopTime {stop_time} must be finite and >= startTime {start_time}"
+            ));
         }
         inst.model.setup_experiment(tolerance, start_time)?;
         Ok(OK)
@@ -321,22 +357,32 @@ pub unsafe fn setup_experiment<M: FmuModel + Clone>(
 /// # Safety
 /// `c` as in the FMI 2.0 standard.
 pub unsafe fn enter_initialization_mode<M: FmuModel + Clone>(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2EnterInitializationMode", phase::ENTER_INITIALIZATION_MODE, |inst| {
-        inst.phase = Phase::InitializationMode;
-        Ok(OK)
-    })
+    call::<M>(
+        c,
+        "fmi2EnterInitializationMode",
+        phase::ENTER_INITIALIZATION_MODE,
+        |inst| {
+            inst.phase = Phase::InitializationMode;
+            Ok(OK)
+        },
+    )
 }
 
 /// # Safety
 /// `c` as in the FMI 2.0 standard.
 pub unsafe fn exit_initialization_mode<M: FmuModel + Clone>(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2ExitInitializationMode", phase::EXIT_INITIALIZATION_MODE, |inst| {
-        let mut model = inst.model.clone();
-        model.exit_initialization(&inst.logger)?;
-        inst.model = model;
-        inst.phase = Phase::StepComplete;
-        Ok(OK)
-    })
+    call::<M>(
+        c,
+        "fmi2ExitInitializationMode",
+        phase::EXIT_INITIALIZATION_MODE,
+        |inst| {
+            let mut model = inst.model.clone();
+            model.exit_initialization(&inst.logger)?;
+            inst.model = model;
+            inst.phase = Phase::StepComplete;
+            Ok(OK)
+        },
+    )
 }
 
 /// # Safety
@@ -381,9 +427,30 @@ macro_rules! getter {
     };
 }
 
-getter!(get_real, "fmi2GetReal", fmi2Real, BaseType::Real, get_real, |x| x);
-getter!(get_integer, "fmi2GetInteger", fmi2Integer, BaseType::Integer, get_integer, |x| x);
-getter!(get_boolean, "fmi2GetBoolean", fmi2Boolean, BaseType::Boolean, get_boolean, |x: bool| x as fmi2Boolean);
+getter!(
+    get_real,
+    "fmi2GetReal",
+    fmi2Real,
+    BaseType::Real,
+    get_real,
+    |x| x
+);
+getter!(
+    get_integer,
+    "fmi2GetInteger",
+    fmi2Integer,
+    BaseType::Integer,
+    get_integer,
+    |x| x
+);
+getter!(
+    get_boolean,
+    "fmi2GetBoolean",
+    fmi2Boolean,
+    BaseType::Boolean,
+    get_boolean,
+    |x: bool| x as fmi2Boolean
+);
 
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
@@ -395,7 +462,9 @@ pub unsafe fn set_real<M: FmuModel + Clone>(
 ) -> fmi2Status {
     call::<M>(c, "fmi2SetReal", phase::SET_VALUES, |inst| {
         let (refs, values) = (slice(vr, n, "vr")?, slice(values, n, "value")?);
-        inst.set_all(refs, values, BaseType::Real, check_real, |m, r, x| m.set_real(r, x))
+        inst.set_all(refs, values, BaseType::Real, check_real, |m, r, x| {
+            m.set_real(r, x)
+        })
     })
 }
 
@@ -409,7 +478,13 @@ pub unsafe fn set_integer<M: FmuModel + Clone>(
 ) -> fmi2Status {
     call::<M>(c, "fmi2SetInteger", phase::SET_VALUES, |inst| {
         let (refs, values) = (slice(vr, n, "vr")?, slice(values, n, "value")?);
-        inst.set_all(refs, values, BaseType::Integer, check_integer::<M>, |m, r, x| m.set_integer(r, x))
+        inst.set_all(
+            refs,
+            values,
+            BaseType::Integer,
+            check_integer::<M>,
+            |m, r, x| m.set_integer(r, x),
+        )
     })
 }
 
@@ -423,7 +498,13 @@ pub unsafe fn set_boolean<M: FmuModel + Clone>(
 ) -> fmi2Status {
     call::<M>(c, "fmi2SetBoolean", phase::SET_VALUES, |inst| {
         let (refs, values) = (slice(vr, n, "vr")?, slice(values, n, "value")?);
-        inst.set_all(refs, values, BaseType::Boolean, |_, _| Ok(()), |m, r, x| m.set_boolean(r, x != 0))
+        inst.set_all(
+            refs,
+            values,
+            BaseType::Boolean,
+            |_, _| Ok(()),
+            |m, r, x| m.set_boolean(r, x != 0),
+        )
     })
 }
 
@@ -481,7 +562,10 @@ unsafe fn handle_ref<'a>(handle: fmi2FMUstate) -> Result<&'a mut StateHandle, St
 
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn get_fmu_state<M: FmuModel + Clone>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn get_fmu_state<M: FmuModel + Clone>(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     call::<M>(c, "fmi2GetFMUstate", phase::FMU_STATE, |inst| {
         let slot = state.as_mut().ok_or("FMUstate pointer must not be NULL")?;
         let bytes = snapshot_of(inst);
@@ -502,7 +586,10 @@ fn restore<M: FmuModel + Clone>(bytes: &[u8]) -> Result<(Phase, M), String> {
 
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn set_fmu_state<M: FmuModel + Clone>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+pub unsafe fn set_fmu_state<M: FmuModel + Clone>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+) -> fmi2Status {
     call::<M>(c, "fmi2SetFMUstate", phase::FMU_STATE, |inst| {
         let (phase, model) = restore::<M>(&handle_ref(state)?.bytes)?;
         inst.phase = phase;
@@ -513,9 +600,14 @@ pub unsafe fn set_fmu_state<M: FmuModel + Clone>(c: fmi2Component, state: fmi2FM
 
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn free_fmu_state<M: FmuModel + Clone>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe fn free_fmu_state<M: FmuModel + Clone>(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     call::<M>(c, "fmi2FreeFMUstate", phase::FMU_STATE, |_| {
-        let Some(slot) = state.as_mut() else { return Ok(OK) };
+        let Some(slot) = state.as_mut() else {
+            return Ok(OK);
+        };
         if !slot.is_null() {
             handle_ref(*slot)?;
             drop(Box::from_raw(*slot as *mut StateHandle));
@@ -550,7 +642,10 @@ pub unsafe fn serialize_fmu_state<M: FmuModel + Clone>(
     call::<M>(c, "fmi2SerializeFMUstate", phase::FMU_STATE, |_| {
         let bytes = &handle_ref(state)?.bytes;
         if size < bytes.len() {
-            return Err(format!("buffer of {size} bytes is too small for the state ({} bytes)", bytes.len()));
+            return Err(format!(
+                "buffer of {size} bytes is too small for the state ({} bytes)",
+                bytes.len()
+            ));
         }
         let out = slice_mut(out as *mut u8, bytes.len(), "serializedState")?;
         out.copy_from_slice(bytes);
@@ -582,9 +677,12 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel + Clone>(
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
 pub unsafe fn get_directional_derivative<M: FmuModel + Clone>(c: fmi2Component) -> fmi2Status {
-    call::<M>(c, "fmi2GetDirectionalDerivative", phase::DIRECTIONAL_DERIVATIVE, |_| {
-        Err("not provided by this FMU (providesDirectionalDerivative=false)".into())
-    })
+    call::<M>(
+        c,
+        "fmi2GetDirectionalDerivative",
+        phase::DIRECTIONAL_DERIVATIVE,
+        |_| Err("not provided by this FMU (providesDirectionalDerivative=false)".into()),
+    )
 }
 
 /// # Safety
@@ -596,29 +694,41 @@ pub unsafe fn set_real_input_derivatives<M: FmuModel + Clone>(
     order: *const fmi2Integer,
     values: *const fmi2Real,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2SetRealInputDerivatives", phase::SET_INPUT_DERIVATIVES, |inst| {
-        let (refs, orders, values) = (slice(vr, n, "vr")?, slice(order, n, "order")?, slice(values, n, "value")?);
-        for ((&r, &k), &x) in refs.iter().zip(orders).zip(values) {
-            let v = inst.variable(r, BaseType::Real)?;
-            if v.causality != Causality::Input {
-                return Err(format!("{} is not an input", v.name));
+    call::<M>(
+        c,
+        "fmi2SetRealInputDerivatives",
+        phase::SET_INPUT_DERIVATIVES,
+        |inst| {
+            let (refs, orders, values) = (
+                slice(vr, n, "vr")?,
+                slice(order, n, "order")?,
+                slice(values, n, "value")?,
+            );
+            for ((&r, &k), &x) in refs.iter().zip(orders).zip(values) {
+                let v = inst.variable(r, BaseType::Real)?;
+                if v.causality != Causality::Input {
+                    return Err(format!("{} is not an input", v.name));
+                }
+                if k != 1 {
+                    return Err(format!(
+                        "derivative order {k} of {} is not supported (only 1)",
+                        v.name
+                    ));
+                }
+                if !x.is_finite() {
+                    return Err(format!("derivative of {} = {x} is not finite", v.name));
+                }
             }
-            if k != 1 {
-                return Err(format!("derivative order {k} of {} is not supported (only 1)", v.name));
+            let backup = inst.model.clone();
+            for ((&r, &k), &x) in refs.iter().zip(orders).zip(values) {
+                if let Err(e) = inst.model.set_input_derivative(r, k, x) {
+                    inst.model = backup;
+                    return Err(e);
+                }
             }
-            if !x.is_finite() {
-                return Err(format!("derivative of {} = {x} is not finite", v.name));
-            }
-        }
-        let backup = inst.model.clone();
-        for ((&r, &k), &x) in refs.iter().zip(orders).zip(values) {
-            if let Err(e) = inst.model.set_input_derivative(r, k, x) {
-                inst.model = backup;
-                return Err(e);
-            }
-        }
-        Ok(OK)
-    })
+            Ok(OK)
+        },
+    )
 }
 
 /// # Safety
@@ -630,22 +740,30 @@ pub unsafe fn get_real_output_derivatives<M: FmuModel + Clone>(
     order: *const fmi2Integer,
     values: *mut fmi2Real,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2GetRealOutputDerivatives", phase::GET_OUTPUT_DERIVATIVES, |inst| {
-        let (refs, orders) = (slice(vr, n, "vr")?, slice(order, n, "order")?);
-        let out = slice_mut(values, n, "value")?;
-        let max_order = M::INFO.capabilities.max_output_derivative_order as i32;
-        for ((&r, &k), slot) in refs.iter().zip(orders).zip(out.iter_mut()) {
-            let v = inst.variable(r, BaseType::Real)?;
-            if v.causality != Causality::Output {
-                return Err(format!("{} is not an output", v.name));
+    call::<M>(
+        c,
+        "fmi2GetRealOutputDerivatives",
+        phase::GET_OUTPUT_DERIVATIVES,
+        |inst| {
+            let (refs, orders) = (slice(vr, n, "vr")?, slice(order, n, "order")?);
+            let out = slice_mut(values, n, "value")?;
+            let max_order = M::INFO.capabilities.max_output_derivative_order as i32;
+            for ((&r, &k), slot) in refs.iter().zip(orders).zip(out.iter_mut()) {
+                let v = inst.variable(r, BaseType::Real)?;
+                if v.causality != Causality::Output {
+                    return Err(format!("{} is not an output", v.name));
+                }
+                if !(1..=max_order).contains(&k) {
+                    return Err(format!(
+                        "derivative order {k} of {} is not supported (1..={max_order})",
+                        v.name
+                    ));
+                }
+                *slot = inst.model.output_derivative(r, k)?;
             }
-            if !(1..=max_order).contains(&k) {
-                return Err(format!("derivative order {k} of {} is not supported (1..={max_order})", v.name));
-            }
-            *slot = inst.model.output_derivative(r, k)?;
-        }
-        Ok(OK)
-    })
+            Ok(OK)
+        },
+    )
 }
 
 /// Relative tolerance on the communication point: masters accumulate `t += h` and send, for
@@ -664,11 +782,15 @@ pub unsafe fn do_step<M: FmuModel + Clone>(
 ) -> fmi2Status {
     call::<M>(c, "fmi2DoStep", phase::DO_STEP, |inst| {
         if !(h.is_finite() && h > 0.0) {
-            return Err(format!("communicationStepSize {h} must be finite and positive"));
+            return Err(format!(
+                "communicationStepSize {h} must be finite and positive"
+            ));
         }
         let t = inst.model.time();
         if !current.is_finite() || !same_time(current, t) {
-            return Err(format!("currentCommunicationPoint {current} does not match the FMU time {t}"));
+            return Err(format!(
+                "currentCommunicationPoint {current} does not match the FMU time {t}"
+            ));
         }
         match inst.model.do_step(h, &inst.logger) {
             StepOutcome::Complete => Ok(OK),
@@ -689,13 +811,19 @@ pub unsafe fn cancel_step<M: FmuModel + Clone>(c: fmi2Component) -> fmi2Status {
 }
 
 fn unsupported_status(function: &str, inst: &Instance<impl FmuModel + Clone>) -> CallResult {
-    inst.logger.discard(&format!("{function}: this status kind is not provided (steps are never asynchronous)"));
+    inst.logger.discard(&format!(
+        "{function}: this status kind is not provided (steps are never asynchronous)"
+    ));
     Ok(DISCARD)
 }
 
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn get_status<M: FmuModel + Clone>(c: fmi2Component, _kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+pub unsafe fn get_status<M: FmuModel + Clone>(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
     call::<M>(c, "fmi2GetStatus", phase::GET_STATUS, |inst| {
         value.as_mut().ok_or("value pointer must not be NULL")?;
         unsupported_status("fmi2GetStatus", inst)
@@ -704,7 +832,11 @@ pub unsafe fn get_status<M: FmuModel + Clone>(c: fmi2Component, _kind: fmi2Statu
 
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn get_real_status<M: FmuModel + Clone>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe fn get_real_status<M: FmuModel + Clone>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     call::<M>(c, "fmi2GetRealStatus", phase::GET_STATUS, |inst| {
         let value = value.as_mut().ok_or("value pointer must not be NULL")?;
         if kind == fmi2StatusKind_fmi2LastSuccessfulTime {
@@ -718,7 +850,11 @@ pub unsafe fn get_real_status<M: FmuModel + Clone>(c: fmi2Component, kind: fmi2S
 
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn get_integer_status<M: FmuModel + Clone>(c: fmi2Component, _kind: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe fn get_integer_status<M: FmuModel + Clone>(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     call::<M>(c, "fmi2GetIntegerStatus", phase::GET_STATUS, |inst| {
         value.as_mut().ok_or("value pointer must not be NULL")?;
         unsupported_status("fmi2GetIntegerStatus", inst)
@@ -727,7 +863,11 @@ pub unsafe fn get_integer_status<M: FmuModel + Clone>(c: fmi2Component, _kind: f
 
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn get_boolean_status<M: FmuModel + Clone>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe fn get_boolean_status<M: FmuModel + Clone>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     call::<M>(c, "fmi2GetBooleanStatus", phase::GET_STATUS, |inst| {
         let value = value.as_mut().ok_or("value pointer must not be NULL")?;
         if kind == fmi2StatusKind_fmi2Terminated {
@@ -741,7 +881,11 @@ pub unsafe fn get_boolean_status<M: FmuModel + Clone>(c: fmi2Component, kind: fm
 
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn get_string_status<M: FmuModel + Clone>(c: fmi2Component, _kind: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+pub unsafe fn get_string_status<M: FmuModel + Clone>(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
     call::<M>(c, "fmi2GetStringStatus", phase::GET_STATUS, |inst| {
         value.as_mut().ok_or("value pointer must not be NULL")?;
         unsupported_status("fmi2GetStringStatus", inst)

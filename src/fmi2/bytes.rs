@@ -109,7 +109,10 @@ impl<'a> ByteReader<'a> {
         if self.bytes.is_empty() {
             Ok(())
         } else {
-            Err(format!("{} unexpected trailing bytes in FMU state", self.bytes.len()))
+            Err(format!(
+                "{} unexpected trailing bytes in FMU state",
+                self.bytes.len()
+            ))
         }
     }
 }

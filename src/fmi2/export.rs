@@ -48,7 +48,9 @@ macro_rules! export_fmi2 {
                 visible: fmi2Boolean,
                 logging_on: fmi2Boolean,
             ) -> fmi2Component {
-                api::instantiate::<Model>(name, fmu_type, guid, resources, functions, visible, logging_on)
+                api::instantiate::<Model>(
+                    name, fmu_type, guid, resources, functions, visible, logging_on,
+                )
             }
             const _: fmi2InstantiateTYPE = Some(fmi2Instantiate);
 
@@ -67,7 +69,14 @@ macro_rules! export_fmi2 {
                 stop_time_defined: fmi2Boolean,
                 stop_time: fmi2Real,
             ) -> fmi2Status {
-                api::setup_experiment::<Model>(c, tolerance_defined, tolerance, start_time, stop_time_defined, stop_time)
+                api::setup_experiment::<Model>(
+                    c,
+                    tolerance_defined,
+                    tolerance,
+                    start_time,
+                    stop_time_defined,
+                    stop_time,
+                )
             }
             const _: fmi2SetupExperimentTYPE = Some(fmi2SetupExperiment);
 
@@ -96,85 +105,148 @@ macro_rules! export_fmi2 {
             const _: fmi2ResetTYPE = Some(fmi2Reset);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Real,
+            ) -> fmi2Status {
                 api::get_real::<Model>(c, vr, n, v)
             }
             const _: fmi2GetRealTYPE = Some(fmi2GetReal);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Integer,
+            ) -> fmi2Status {
                 api::get_integer::<Model>(c, vr, n, v)
             }
             const _: fmi2GetIntegerTYPE = Some(fmi2GetInteger);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status {
                 api::get_boolean::<Model>(c, vr, n, v)
             }
             const _: fmi2GetBooleanTYPE = Some(fmi2GetBoolean);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *mut fmi2String,
+            ) -> fmi2Status {
                 api::get_string::<Model>(c, vr, n, v)
             }
             const _: fmi2GetStringTYPE = Some(fmi2GetString);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Real,
+            ) -> fmi2Status {
                 api::set_real::<Model>(c, vr, n, v)
             }
             const _: fmi2SetRealTYPE = Some(fmi2SetReal);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Integer,
+            ) -> fmi2Status {
                 api::set_integer::<Model>(c, vr, n, v)
             }
             const _: fmi2SetIntegerTYPE = Some(fmi2SetInteger);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2Boolean,
+            ) -> fmi2Status {
                 api::set_boolean::<Model>(c, vr, n, v)
             }
             const _: fmi2SetBooleanTYPE = Some(fmi2SetBoolean);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                n: usize,
+                v: *const fmi2String,
+            ) -> fmi2Status {
                 api::set_string::<Model>(c, vr, n, v)
             }
             const _: fmi2SetStringTYPE = Some(fmi2SetString);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetFMUstate(
+                c: fmi2Component,
+                state: *mut fmi2FMUstate,
+            ) -> fmi2Status {
                 api::get_fmu_state::<Model>(c, state)
             }
             const _: fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SetFMUstate(
+                c: fmi2Component,
+                state: fmi2FMUstate,
+            ) -> fmi2Status {
                 api::set_fmu_state::<Model>(c, state)
             }
             const _: fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2FreeFMUstate(
+                c: fmi2Component,
+                state: *mut fmi2FMUstate,
+            ) -> fmi2Status {
                 api::free_fmu_state::<Model>(c, state)
             }
             const _: fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: fmi2Component,
+                state: fmi2FMUstate,
+                size: *mut usize,
+            ) -> fmi2Status {
                 api::serialized_fmu_state_size::<Model>(c, state, size)
             }
             const _: fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: fmi2Component,
+                state: fmi2FMUstate,
+                bytes: *mut fmi2Byte,
+                size: usize,
+            ) -> fmi2Status {
                 api::serialize_fmu_state::<Model>(c, state, bytes, size)
             }
             const _: fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: fmi2Component,
+                bytes: *const fmi2Byte,
+                size: usize,
+                state: *mut fmi2FMUstate,
+            ) -> fmi2Status {
                 api::deserialize_fmu_state::<Model>(c, bytes, size, state)
             }
             const _: fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
@@ -218,7 +290,12 @@ macro_rules! export_fmi2 {
             const _: fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: fmi2Component,
+                t: fmi2Real,
+                h: fmi2Real,
+                no_prior: fmi2Boolean,
+            ) -> fmi2Status {
                 api::do_step::<Model>(c, t, h, no_prior)
             }
             const _: fmi2DoStepTYPE = Some(fmi2DoStep);
@@ -230,31 +307,51 @@ macro_rules! export_fmi2 {
             const _: fmi2CancelStepTYPE = Some(fmi2CancelStep);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: fmi2Component,
+                kind: fmi2StatusKind,
+                v: *mut fmi2Status,
+            ) -> fmi2Status {
                 api::get_status::<Model>(c, kind, v)
             }
             const _: fmi2GetStatusTYPE = Some(fmi2GetStatus);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: fmi2Component,
+                kind: fmi2StatusKind,
+                v: *mut fmi2Real,
+            ) -> fmi2Status {
                 api::get_real_status::<Model>(c, kind, v)
             }
             const _: fmi2GetRealStatusTYPE = Some(fmi2GetRealStatus);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: fmi2Component,
+                kind: fmi2StatusKind,
+                v: *mut fmi2Integer,
+            ) -> fmi2Status {
                 api::get_integer_status::<Model>(c, kind, v)
             }
             const _: fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: fmi2Component,
+                kind: fmi2StatusKind,
+                v: *mut fmi2Boolean,
+            ) -> fmi2Status {
                 api::get_boolean_status::<Model>(c, kind, v)
             }
             const _: fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
 
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, kind: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status {
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: fmi2Component,
+                kind: fmi2StatusKind,
+                v: *mut fmi2String,
+            ) -> fmi2Status {
                 api::get_string_status::<Model>(c, kind, v)
             }
             const _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);

@@ -43,7 +43,12 @@ impl Logger {
                 (c_string(name), on)
             })
             .collect();
-        Logger { callback, environment, instance_name: c_string(instance_name), categories }
+        Logger {
+            callback,
+            environment,
+            instance_name: c_string(instance_name),
+            categories,
+        }
     }
 
     pub fn instance_name(&self) -> &str {
@@ -52,10 +57,12 @@ impl Logger {
 
     /// fmi2SetDebugLogging: `names` empty means every category.
     pub fn set_categories(&mut self, on: bool, names: &[&str]) -> Result<(), String> {
-        if let Some(unknown) = names
-            .iter()
-            .find(|n| !self.categories.iter().any(|(c, _)| c.to_bytes() == n.as_bytes()))
-        {
+        if let Some(unknown) = names.iter().find(|n| {
+            !self
+                .categories
+                .iter()
+                .any(|(c, _)| c.to_bytes() == n.as_bytes())
+        }) {
             return Err(format!("unknown log category \"{unknown}\""));
         }
         let all = names.is_empty() || names.contains(&ALL);

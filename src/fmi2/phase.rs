@@ -26,9 +26,16 @@ impl Phase {
 
     pub fn from_byte(b: u8) -> Option<Phase> {
         use Phase::*;
-        [Instantiated, InitializationMode, StepComplete, StepFailed, Terminated, Fatal]
-            .into_iter()
-            .find(|p| p.to_byte() == b)
+        [
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            Terminated,
+            Fatal,
+        ]
+        .into_iter()
+        .find(|p| p.to_byte() == b)
     }
 }
 
@@ -69,19 +76,36 @@ use Phase::*;
 
 // Which call is allowed in which phase. fmi2CancelStep and the fmi2DoStepStatus query need
 // the asynchronous "StepInProgress" phase, which this layer never enters.
-pub const SET_DEBUG_LOGGING: Allowed =
-    Allowed::of(&[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated]);
+pub const SET_DEBUG_LOGGING: Allowed = Allowed::of(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+]);
 pub const SETUP_EXPERIMENT: Allowed = Allowed::of(&[Instantiated]);
 pub const ENTER_INITIALIZATION_MODE: Allowed = Allowed::of(&[Instantiated]);
 pub const EXIT_INITIALIZATION_MODE: Allowed = Allowed::of(&[InitializationMode]);
 pub const TERMINATE: Allowed = Allowed::of(&[StepComplete, StepFailed]);
-pub const RESET: Allowed =
-    Allowed::of(&[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated]);
-pub const GET_VALUES: Allowed = Allowed::of(&[InitializationMode, StepComplete, StepFailed, Terminated]);
+pub const RESET: Allowed = Allowed::of(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+]);
+pub const GET_VALUES: Allowed =
+    Allowed::of(&[InitializationMode, StepComplete, StepFailed, Terminated]);
 pub const SET_VALUES: Allowed = Allowed::of(&[Instantiated, InitializationMode, StepComplete]);
-pub const FMU_STATE: Allowed =
-    Allowed::of(&[Instantiated, InitializationMode, StepComplete, StepFailed, Terminated]);
-pub const SET_INPUT_DERIVATIVES: Allowed = Allowed::of(&[Instantiated, InitializationMode, StepComplete]);
+pub const FMU_STATE: Allowed = Allowed::of(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+]);
+pub const SET_INPUT_DERIVATIVES: Allowed =
+    Allowed::of(&[Instantiated, InitializationMode, StepComplete]);
 pub const GET_OUTPUT_DERIVATIVES: Allowed = Allowed::of(&[StepComplete, StepFailed, Terminated]);
 pub const DIRECTIONAL_DERIVATIVE: Allowed =
     Allowed::of(&[InitializationMode, StepComplete, StepFailed, Terminated]);

@@ -1,10 +1,10 @@
 //! The portable, versioned FMU-state format.
 //!
-//! Layout (all integers little-endian):
-//! `magic "FMI2SNAP" | format u16 | guid (u32 length + UTF-8) | phase u8 | payload (u32 length
-//! + model bytes) | FNV-1a-64 checksum of everything before it`.
-//! A blob from another model (GUID), another format version, truncated or altered bytes is
-//! refused with a message; the model then validates its own payload field by field.
+//! Layout, all integers little-endian: the magic `FMI2SNAP`, the format version (u16), the
+//! GUID (u32 length and UTF-8), the phase (u8), the model's payload (u32 length and bytes), and
+//! an FNV-1a-64 checksum of everything before it. A blob from another model (GUID), another
+//! format version, truncated or altered bytes is refused with a message; the model then
+//! validates its own payload field by field.
 
 use super::bytes::{ByteReader, ByteWriter};
 use super::Phase;
@@ -13,7 +13,9 @@ pub const MAGIC: &[u8; 8] = b"FMI2SNAP";
 pub const FORMAT_VERSION: u16 = 1;
 
 fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 pub fn encode(guid: &str, phase: Phase, payload: &[u8]) -> Vec<u8> {
@@ -73,7 +75,10 @@ const HANDLE_TAG: u64 = 0x4f4c_454f_5354_4154; // "OLEOSTAT"
 
 impl StateHandle {
     pub fn new(bytes: Vec<u8>) -> Box<StateHandle> {
-        Box::new(StateHandle { tag: HANDLE_TAG, bytes })
+        Box::new(StateHandle {
+            tag: HANDLE_TAG,
+            bytes,
+        })
     }
     pub fn is_valid(&self) -> bool {
         self.tag == HANDLE_TAG
@@ -93,10 +98,18 @@ mod tests {
     #[test]
     fn round_trip_and_refusals() {
         let blob = encode("{guid}", Phase::StepComplete, &[1, 2, 3]);
-        assert_eq!(decode(&blob, "{guid}").unwrap(), (Phase::StepComplete, &[1u8, 2, 3][..]));
-        assert!(decode(&blob, "{other}").unwrap_err().contains("another model"));
+        assert_eq!(
+            decode(&blob, "{guid}").unwrap(),
+            (Phase::StepComplete, &[1u8, 2, 3][..])
+        );
+        assert!(decode(&blob, "{other}")
+            .unwrap_err()
+            .contains("another model"));
         for n in 0..blob.len() {
-            assert!(decode(&blob[..n], "{guid}").is_err(), "truncated to {n} accepted");
+            assert!(
+                decode(&blob[..n], "{guid}").is_err(),
+                "truncated to {n} accepted"
+            );
         }
         for i in 0..blob.len() * 8 {
             let mut flipped = blob.clone();

@@ -21,7 +21,13 @@ pub struct OutOfDomain;
 /// A hybrid ODE with `N` states and `M` switching functions (`M <= 32`).
 pub trait HybridSystem<const N: usize, const M: usize> {
     /// Derivative at `(t, x)` with the discrete `modes` held fixed.
-    fn derivative(&self, t: f64, x: &[f64; N], modes: u32, dx: &mut [f64; N]) -> Result<(), OutOfDomain>;
+    fn derivative(
+        &self,
+        t: f64,
+        x: &[f64; N],
+        modes: u32,
+        dx: &mut [f64; N],
+    ) -> Result<(), OutOfDomain>;
 
     /// Switching functions; they must be continuous in `(t, x)` (independent of the modes).
     fn switching(&self, t: f64, x: &[f64; N], g: &mut [f64; M]);
@@ -71,7 +77,8 @@ pub struct Statistics {
 
 /// Modes implied by the signs of the switching functions: bit `i` set where `g[i] > 0`.
 pub fn modes_from_signs<const M: usize>(g: &[f64; M]) -> u32 {
-    g.iter()
-        .enumerate()
-        .fold(0, |bits, (i, &gi)| if gi > 0.0 { bits | (1 << i) } else { bits })
+    g.iter().enumerate().fold(
+        0,
+        |bits, (i, &gi)| if gi > 0.0 { bits | (1 << i) } else { bits },
+    )
 }

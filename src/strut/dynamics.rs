@@ -80,6 +80,9 @@ pub struct InputTrack {
     pub t0: f64,
     pub at_t0: Inputs,
     pub slope: Inputs,
+    /// Second derivative of the two positions (road height, attachment position), so that a
+    /// position stays the integral of its rate when the rate has a slope. Rates ignore it.
+    pub curvature: Inputs,
 }
 
 impl InputTrack {
@@ -89,19 +92,20 @@ impl InputTrack {
             t0,
             at_t0: inputs,
             slope: Inputs::default(),
+            curvature: Inputs::default(),
         }
     }
 
     /// The inputs at time `t`.
     #[inline]
     pub fn at(&self, t: f64) -> Inputs {
-        let dt = t - self.t0;
-        let (a, b) = (&self.at_t0, &self.slope);
+        let (road_height, road_rate) = self.road(t);
+        let (attachment_position, attachment_velocity) = self.attachment(t);
         Inputs {
-            road_height: a.road_height + b.road_height * dt,
-            road_rate: a.road_rate + b.road_rate * dt,
-            attachment_position: a.attachment_position + b.attachment_position * dt,
-            attachment_velocity: a.attachment_velocity + b.attachment_velocity * dt,
+            road_height,
+            road_rate,
+            attachment_position,
+            attachment_velocity,
         }
     }
 
@@ -109,7 +113,8 @@ impl InputTrack {
     fn road(&self, t: f64) -> (f64, f64) {
         let dt = t - self.t0;
         (
-            self.at_t0.road_height + self.slope.road_height * dt,
+            self.at_t0.road_height
+                + dt * (self.slope.road_height + 0.5 * dt * self.curvature.road_height),
             self.at_t0.road_rate + self.slope.road_rate * dt,
         )
     }
@@ -118,7 +123,9 @@ impl InputTrack {
     fn attachment(&self, t: f64) -> (f64, f64) {
         let dt = t - self.t0;
         (
-            self.at_t0.attachment_position + self.slope.attachment_position * dt,
+            self.at_t0.attachment_position
+                + dt * (self.slope.attachment_position
+                    + 0.5 * dt * self.curvature.attachment_position),
             self.at_t0.attachment_velocity + self.slope.attachment_velocity * dt,
         )
     }

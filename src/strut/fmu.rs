@@ -15,18 +15,40 @@ use crate::solver::{Event, Integrator, SolverError, Tolerances};
 /// Relative tolerance when the master does not define one (MODEL.md §12 DefaultExperiment).
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 
+/// The integrator bounds the local error of each step; the error of a whole landing is
+/// larger by the number of steps it accumulates over. Asking each step for this fraction of the
+/// requested tolerance keeps the landing's force error near `tolerance * F_peak`, so that
+/// results agree across communication step sizes (measured: 1.1e-4 of F_peak between
+/// h = 1e-2 and 1e-4 with the fraction 1, 4e-6 with 0.3, at 10 % more run time).
+const LOCAL_ERROR_FRACTION: f64 = 0.3;
+
 /// Version of this model's part of the FMU state; bump it when the layout changes.
 const PAYLOAD_VERSION: u16 = 1;
 
 /// The four inputs in value-reference order.
-const INPUTS: [u32; 4] = [vr::ROAD_HEIGHT, vr::ROAD_RATE, vr::ATTACHMENT_POSITION, vr::ATTACHMENT_VELOCITY];
+const INPUTS: [u32; 4] = [
+    vr::ROAD_HEIGHT,
+    vr::ROAD_RATE,
+    vr::ATTACHMENT_POSITION,
+    vr::ATTACHMENT_VELOCITY,
+];
 
 fn inputs_from(v: [f64; 4]) -> Inputs {
-    Inputs { road_height: v[0], road_rate: v[1], attachment_position: v[2], attachment_velocity: v[3] }
+    Inputs {
+        road_height: v[0],
+        road_rate: v[1],
+        attachment_position: v[2],
+        attachment_velocity: v[3],
+    }
 }
 
 fn inputs_to(i: &Inputs) -> [f64; 4] {
-    [i.road_height, i.road_rate, i.attachment_position, i.attachment_velocity]
+    [
+        i.road_height,
+        i.road_rate,
+        i.attachment_position,
+        i.attachment_velocity,
+    ]
 }
 
 /// The state of one OleoStrut instance.
@@ -64,19 +86,33 @@ impl StrutFmu {
         }
     }
 
-    /// Inputs over the next step: positions are extrapolated with the rate inputs unless the
-    /// master gave derivatives (MODEL.md §6.2).
+    /// Inputs over the next step (MODEL.md §6.2): each position moves with its rate input (or
+    /// with the derivative the master gave), and when a rate has a derivative the position is
+    /// its integral, so that input power and stored energy stay consistent.
     fn track(&self, values: [f64; 4]) -> InputTrack {
-        let default_slope = [values[1], 0.0, values[3], 0.0];
-        let mut slope = [0.0; 4];
-        for i in 0..4 {
-            slope[i] = self.input_slopes[i].unwrap_or(default_slope[i]);
+        let given = |i: usize, default: f64| self.input_slopes[i].unwrap_or(default);
+        let rate_slopes = [given(1, 0.0), given(3, 0.0)];
+        let slope = [
+            given(0, values[1]),
+            rate_slopes[0],
+            given(2, values[3]),
+            rate_slopes[1],
+        ];
+        let curvature = [rate_slopes[0], 0.0, rate_slopes[1], 0.0];
+        InputTrack {
+            t0: self.time,
+            at_t0: inputs_from(values),
+            slope: inputs_from(slope),
+            curvature: inputs_from(curvature),
         }
-        InputTrack { t0: self.time, at_t0: inputs_from(values), slope: inputs_from(slope) }
     }
 
     fn system<'a>(&self, strut: &'a Strut, values: [f64; 4]) -> StrutSystem<'a> {
-        StrutSystem { strut, lift_fraction: self.params.lift_fraction, inputs: self.track(values) }
+        StrutSystem {
+            strut,
+            lift_fraction: self.params.lift_fraction,
+            inputs: self.track(values),
+        }
     }
 
     /// State at the current time: the integrated one, or the provisional initial state while
@@ -138,7 +174,10 @@ impl StrutFmu {
     }
 
     fn calculated_parameter(&self, vr: u32) -> Result<Option<f64>, String> {
-        if !matches!(vr, vr::BREAKOVER_STROKE | vr::STATIC_STROKE | vr::STATIC_STIFFNESS) {
+        if !matches!(
+            vr,
+            vr::BREAKOVER_STROKE | vr::STATIC_STROKE | vr::STATIC_STIFFNESS
+        ) {
             return Ok(None);
         }
         let strut = self.strut()?;
@@ -225,7 +264,9 @@ impl FmuModel for StrutFmu {
         self.time = self.start_time;
         self.x = initial_state(&strut, self.params.lift_fraction, &inputs_from(self.inputs))?;
         self.held = self.inputs;
-        self.initial_energy = self.system(&strut, self.held).mechanical_energy(self.time, &self.x);
+        self.initial_energy = self
+            .system(&strut, self.held)
+            .mechanical_energy(self.time, &self.x);
         self.jump_work = [0.0; 2];
         self.integrator = Integrator::new();
         log.event(&format!(
@@ -250,8 +291,8 @@ impl FmuModel for StrutFmu {
         self.book_input_jump(&strut);
         let sys = self.system(&strut, self.inputs);
         let tolerances = Tolerances {
-            relative: self.tolerance,
-            absolute: sys.absolute_tolerances(self.tolerance),
+            relative: self.tolerance * LOCAL_ERROR_FRACTION,
+            absolute: sys.absolute_tolerances(self.tolerance * LOCAL_ERROR_FRACTION),
             max_step: f64::INFINITY,
         };
         let mut t = self.time;
@@ -267,7 +308,15 @@ impl FmuModel for StrutFmu {
             }
         };
         let t_end = self.time + h;
-        let result = self.integrator.advance(&sys, &tolerances, &mut t, &mut self.x, &mut modes, t_end, &mut on_event);
+        let result = self.integrator.advance(
+            &sys,
+            &tolerances,
+            &mut t,
+            &mut self.x,
+            &mut modes,
+            t_end,
+            &mut on_event,
+        );
         self.held = inputs_to(&sys.inputs.at(t));
         self.time = t;
         self.input_slopes = [None; 4];
@@ -275,11 +324,13 @@ impl FmuModel for StrutFmu {
             Ok(()) if warned => StepOutcome::CompleteWithWarning,
             Ok(()) => StepOutcome::Complete,
             Err(e) => StepOutcome::Discard(match e {
-                SolverError::OutOfDomain { time } | SolverError::StepSizeTooSmall { time } => format!(
+                SolverError::OutOfDomain { time } | SolverError::StepSizeTooSmall { time } => {
+                    format!(
                     "the gas volume collapses at t = {time} s (stroke {:.6} m): the strut cannot \
                      absorb this impact; state kept at the last successful time",
                     self.x[Y_L] - self.x[Y_U]
-                ),
+                )
+                }
                 SolverError::TooManyEvents { time } => {
                     format!("chattering switching surface at t = {time} s")
                 }
@@ -314,14 +365,18 @@ impl FmuModel for StrutFmu {
     }
 
     fn get_integer(&self, vr: u32) -> Result<i32, String> {
-        self.params.integer(vr).ok_or_else(|| format!("value reference {vr} is not an Integer"))
+        self.params
+            .integer(vr)
+            .ok_or_else(|| format!("value reference {vr} is not an Integer"))
     }
 
     fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
         if self.params.set_integer(vr, value) {
             Ok(())
         } else {
-            Err(format!("value {value} is not valid for value reference {vr}"))
+            Err(format!(
+                "value {value} is not valid for value reference {vr}"
+            ))
         }
     }
 
@@ -373,8 +428,14 @@ impl FmuModel for StrutFmu {
     fn save(&self) -> Vec<u8> {
         let mut w = ByteWriter::new();
         w.u16(PAYLOAD_VERSION);
-        for v in variables::VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {
-            match (self.params.real(v.value_reference), self.params.integer(v.value_reference)) {
+        for v in variables::VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+        {
+            match (
+                self.params.real(v.value_reference),
+                self.params.integer(v.value_reference),
+            ) {
                 (Some(x), _) => w.f64(x),
                 (_, Some(i)) => w.i32(i),
                 _ => unreachable!("every parameter is a Real or an Integer"),
@@ -399,10 +460,15 @@ impl FmuModel for StrutFmu {
         let mut r = ByteReader::new(payload);
         let version = r.u16()?;
         if version != PAYLOAD_VERSION {
-            return Err(format!("OleoStrut state version {version} is not supported"));
+            return Err(format!(
+                "OleoStrut state version {version} is not supported"
+            ));
         }
         let mut m = StrutFmu::new();
-        for v in variables::VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {
+        for v in variables::VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+        {
             let ok = if m.params.real(v.value_reference).is_some() {
                 let x = r.f64()?;
                 x.is_finite() && m.params.set_real(v.value_reference, x)
@@ -442,7 +508,9 @@ impl FmuModel for StrutFmu {
             return Err("invalid tolerance or step size in FMU state".into());
         }
         if initialized {
-            m.params.validate().map_err(|e| format!("FMU state holds an invalid {e}"))?;
+            m.params
+                .validate()
+                .map_err(|e| format!("FMU state holds an invalid {e}"))?;
             m.strut = Some(Strut::new(&m.params));
         }
         m.tolerance = tolerance;

@@ -1,11 +1,11 @@
 //! The OleoStrut model: parameters, physics, equations of motion and its FMI binding.
 
-pub mod params;
-pub mod variables;
-pub mod fmu;
-pub mod physics;
 pub mod dynamics;
+pub mod fmu;
 pub mod initial;
-pub mod validate;
+pub mod params;
+pub mod physics;
 #[cfg(test)]
 mod tests;
+pub mod validate;
+pub mod variables;

@@ -5,8 +5,8 @@
 // (No inner doc comments here: they are not allowed in a module included by path.)
 
 use model_description::{
-    Capabilities, Causality, DefaultExperiment, DisplayUnit, EnumerationType, Initial,
-    Kind, LogCategory, ModelInfo, Unit, Variability, Variable,
+    Capabilities, Causality, DefaultExperiment, DisplayUnit, EnumerationType, Initial, Kind,
+    LogCategory, ModelInfo, Unit, Variability, Variable,
 };
 
 /// Value references. Each is unique across all base types.
@@ -89,11 +89,27 @@ pub const LOG_ERROR: &str = "logStatusError";
 pub const LOG_FATAL: &str = "logStatusFatal";
 pub const LOG_ALL: &str = "logAll";
 
-const fn unit(name: &'static str, kg: i32, m: i32, s: i32, display: &'static [DisplayUnit]) -> Unit {
-    Unit { name, kg, m, s, display }
+const fn unit(
+    name: &'static str,
+    kg: i32,
+    m: i32,
+    s: i32,
+    display: &'static [DisplayUnit],
+) -> Unit {
+    Unit {
+        name,
+        kg,
+        m,
+        s,
+        display,
+    }
 }
 const fn du(name: &'static str, factor: f64) -> DisplayUnit {
-    DisplayUnit { name, factor, offset: 0.0 }
+    DisplayUnit {
+        name,
+        factor,
+        offset: 0.0,
+    }
 }
 
 pub const UNITS: &[Unit] = &[
@@ -119,16 +135,32 @@ pub const TYPE_DEFINITIONS: &[EnumerationType] = &[
         name: "CouplingMode",
         description: "How the upper mass is represented",
         items: &[
-            ("standalone", COUPLING_STANDALONE, "2-DOF gear: the upper mass is part of the model"),
-            ("attachment", COUPLING_ATTACHMENT, "the airframe is external and drives attachment.position/velocity"),
+            (
+                "standalone",
+                COUPLING_STANDALONE,
+                "2-DOF gear: the upper mass is part of the model",
+            ),
+            (
+                "attachment",
+                COUPLING_ATTACHMENT,
+                "the airframe is external and drives attachment.position/velocity",
+            ),
         ],
     },
     EnumerationType {
         name: "InitialCondition",
         description: "Initial state of the gear",
         items: &[
-            ("touchdown", INITIAL_TOUCHDOWN, "tyre just touching, both masses sinking at initial.sink_speed (MODEL.md 8.2)"),
-            ("static", INITIAL_STATIC, "static equilibrium under the current lift fraction (MODEL.md 8.1)"),
+            (
+                "touchdown",
+                INITIAL_TOUCHDOWN,
+                "tyre just touching, both masses sinking at initial.sink_speed (MODEL.md 8.2)",
+            ),
+            (
+                "static",
+                INITIAL_STATIC,
+                "static equilibrium under the current lift fraction (MODEL.md 8.1)",
+            ),
         ],
     },
 ];
@@ -242,16 +274,39 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
     license: "MIT OR Apache-2.0",
     generation_tool: concat!("oleostrut ", env!("CARGO_PKG_VERSION"), " (Rust)"),
     log_categories: &[
-        LogCategory { name: LOG_EVENTS, description: "switching events: touchdown, lift-off, stops, break-over, Merritt regime" },
-        LogCategory { name: LOG_WARNING, description: "warnings, e.g. the strut hitting a stop" },
-        LogCategory { name: LOG_DISCARD, description: "steps that could not be completed" },
-        LogCategory { name: LOG_ERROR, description: "errors: bad arguments, call sequence, parameters" },
-        LogCategory { name: LOG_FATAL, description: "internal failures; the instance must be freed" },
-        LogCategory { name: LOG_ALL, description: "all of the above" },
+        LogCategory {
+            name: LOG_EVENTS,
+            description: "switching events: touchdown, lift-off, stops, break-over, Merritt regime",
+        },
+        LogCategory {
+            name: LOG_WARNING,
+            description: "warnings, e.g. the strut hitting a stop",
+        },
+        LogCategory {
+            name: LOG_DISCARD,
+            description: "steps that could not be completed",
+        },
+        LogCategory {
+            name: LOG_ERROR,
+            description: "errors: bad arguments, call sequence, parameters",
+        },
+        LogCategory {
+            name: LOG_FATAL,
+            description: "internal failures; the instance must be freed",
+        },
+        LogCategory {
+            name: LOG_ALL,
+            description: "all of the above",
+        },
     ],
     units: UNITS,
     type_definitions: TYPE_DEFINITIONS,
-    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.5, tolerance: 1e-6, step_size: 1e-3 },
+    default_experiment: DefaultExperiment {
+        start_time: 0.0,
+        stop_time: 1.5,
+        tolerance: 1e-6,
+        step_size: 1e-3,
+    },
     initial_state_knowns: &[
         "coupling",
         "initial.condition",
@@ -284,6 +339,7 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
     },
 };
 
+#[allow(clippy::too_many_arguments)] // one table column per argument
 const fn real(
     vr: u32,
     name: &'static str,
@@ -306,17 +362,54 @@ const fn real(
         causality,
         variability,
         initial,
-        kind: Kind::Real { start, unit, display_unit, min: None, max: None },
+        kind: Kind::Real {
+            start,
+            unit,
+            display_unit,
+            min: None,
+            max: None,
+        },
         dependencies: None,
     }
 }
 
-const fn param(vr: u32, name: &'static str, unit: &'static str, display: &'static str, start: f64, description: &'static str) -> Variable {
-    real(vr, name, Causality::Parameter, Variability::Fixed, unit, display, Some(start), description)
+const fn param(
+    vr: u32,
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    start: f64,
+    description: &'static str,
+) -> Variable {
+    real(
+        vr,
+        name,
+        Causality::Parameter,
+        Variability::Fixed,
+        unit,
+        display,
+        Some(start),
+        description,
+    )
 }
 
-const fn input(vr: u32, name: &'static str, unit: &'static str, display: &'static str, description: &'static str) -> Variable {
-    real(vr, name, Causality::Input, Variability::Continuous, unit, display, Some(0.0), description)
+const fn input(
+    vr: u32,
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    description: &'static str,
+) -> Variable {
+    real(
+        vr,
+        name,
+        Causality::Input,
+        Variability::Continuous,
+        unit,
+        display,
+        Some(0.0),
+        description,
+    )
 }
 
 const fn output(
@@ -328,16 +421,46 @@ const fn output(
     inputs: &'static [&'static str],
     parameters: &'static [&'static str],
 ) -> Variable {
-    real(vr, name, Causality::Output, Variability::Continuous, unit, display, None, description)
-        .depends(inputs, parameters, true)
+    real(
+        vr,
+        name,
+        Causality::Output,
+        Variability::Continuous,
+        unit,
+        display,
+        None,
+        description,
+    )
+    .depends(inputs, parameters, true)
 }
 
-const fn calculated(vr: u32, name: &'static str, unit: &'static str, display: &'static str, parameters: &'static [&'static str], description: &'static str) -> Variable {
-    real(vr, name, Causality::CalculatedParameter, Variability::Fixed, unit, display, None, description)
-        .depends(&[], parameters, false)
+const fn calculated(
+    vr: u32,
+    name: &'static str,
+    unit: &'static str,
+    display: &'static str,
+    parameters: &'static [&'static str],
+    description: &'static str,
+) -> Variable {
+    real(
+        vr,
+        name,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+        unit,
+        display,
+        None,
+        description,
+    )
+    .depends(&[], parameters, false)
 }
 
-const fn integer_param(vr: u32, name: &'static str, start: i32, description: &'static str) -> Variable {
+const fn integer_param(
+    vr: u32,
+    name: &'static str,
+    start: i32,
+    description: &'static str,
+) -> Variable {
     Variable {
         name,
         value_reference: vr,
@@ -345,12 +468,22 @@ const fn integer_param(vr: u32, name: &'static str, start: i32, description: &'s
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         initial: Some(Initial::Exact),
-        kind: Kind::Integer { start: Some(start), min: Some(1), max: None },
+        kind: Kind::Integer {
+            start: Some(start),
+            min: Some(1),
+            max: None,
+        },
         dependencies: None,
     }
 }
 
-const fn enum_param(vr: u32, name: &'static str, type_name: &'static str, start: i32, description: &'static str) -> Variable {
+const fn enum_param(
+    vr: u32,
+    name: &'static str,
+    type_name: &'static str,
+    start: i32,
+    description: &'static str,
+) -> Variable {
     Variable {
         name,
         value_reference: vr,
@@ -358,12 +491,21 @@ const fn enum_param(vr: u32, name: &'static str, type_name: &'static str, start:
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         initial: Some(Initial::Exact),
-        kind: Kind::Enumeration { type_name, start: Some(start) },
+        kind: Kind::Enumeration {
+            type_name,
+            start: Some(start),
+        },
         dependencies: None,
     }
 }
 
-const fn boolean_output(vr: u32, name: &'static str, description: &'static str, inputs: &'static [&'static str], parameters: &'static [&'static str]) -> Variable {
+const fn boolean_output(
+    vr: u32,
+    name: &'static str,
+    description: &'static str,
+    inputs: &'static [&'static str],
+    parameters: &'static [&'static str],
+) -> Variable {
     Variable {
         name,
         value_reference: vr,

@@ -27,7 +27,7 @@ impl Tire {
         }
     }
 
-    /// Stored energy [δ > 0] ½ k_t δ².
+    /// Stored energy ½ k_t δ² while δ > 0, else 0.
     #[inline]
     pub fn energy(&self, delta: f64) -> f64 {
         if delta > 0.0 {

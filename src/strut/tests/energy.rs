@@ -63,7 +63,12 @@ fn sample(st: &Strut, rng: &mut Rng) -> Sample {
     };
     Sample {
         x,
-        track: InputTrack { t0, at_t0, slope },
+        track: InputTrack {
+            t0,
+            at_t0,
+            slope,
+            curvature: Inputs::default(),
+        },
         lift: rng.range(0.0, 1.0),
     }
 }

@@ -76,6 +76,10 @@ fn run(
                 attachment_position: v_a,
                 attachment_velocity: a_a,
             },
+            curvature: Inputs {
+                attachment_position: a_a,
+                ..Inputs::default()
+            },
         }
     };
     let mut sys = StrutSystem::new(&st, lift, track_at(0.0, 0));

@@ -1,5 +1,6 @@
 //! Unit tests of the strut physics against the closed forms of MODEL.md.
 
+mod communication;
 mod energy;
 mod equilibrium;
 mod gas;

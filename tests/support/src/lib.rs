@@ -24,7 +24,12 @@ pub struct Log {
 
 impl Log {
     pub fn texts(&self) -> Vec<String> {
-        self.messages.lock().unwrap().iter().map(|m| m.text.clone()).collect()
+        self.messages
+            .lock()
+            .unwrap()
+            .iter()
+            .map(|m| m.text.clone())
+            .collect()
     }
     pub fn contains(&self, needle: &str) -> bool {
         self.texts().iter().any(|t| t.contains(needle))
@@ -35,7 +40,14 @@ impl Log {
 }
 
 extern "C" {
-    fn fmi2_test_logger(env: *mut c_void, instance: fmi2String, status: fmi2Status, category: fmi2String, format: fmi2String, ...);
+    fn fmi2_test_logger(
+        env: *mut c_void,
+        instance: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        format: fmi2String,
+        ...
+    );
 }
 
 /// Called from the C logger with the formatted message.
@@ -43,18 +55,42 @@ extern "C" {
 /// # Safety
 /// `env` is the `Log` given to `fmi2Instantiate`; strings are NUL-terminated.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2_test_log_sink(env: *mut c_void, instance: *const c_char, status: fmi2Status, category: *const c_char, message: *const c_char) {
-    let text = |p: *const c_char| if p.is_null() { String::from("<NULL>") } else { CStr::from_ptr(p).to_string_lossy().into_owned() };
+pub unsafe extern "C" fn fmi2_test_log_sink(
+    env: *mut c_void,
+    instance: *const c_char,
+    status: fmi2Status,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let text = |p: *const c_char| {
+        if p.is_null() {
+            String::from("<NULL>")
+        } else {
+            CStr::from_ptr(p).to_string_lossy().into_owned()
+        }
+    };
     let log = &*(env as *const Log);
-    log.messages.lock().unwrap().push(Message { instance: text(instance), status, category: text(category), text: text(message) });
+    log.messages.lock().unwrap().push(Message {
+        instance: text(instance),
+        status,
+        category: text(category),
+        text: text(message),
+    });
 }
 
 /// The library next to the test executable (`target/<profile>/lib<name>.so`).
 pub fn library_path(name: &str) -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
-    let profile_dir = exe.parent().and_then(Path::parent).expect("target/<profile>");
+    let profile_dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("target/<profile>");
     let path = profile_dir.join(format!("lib{name}.so"));
-    assert!(path.exists(), "{} not found: build the cdylib first", path.display());
+    assert!(
+        path.exists(),
+        "{} not found: build the cdylib first",
+        path.display()
+    );
     path
 }
 
