@@ -1,7 +1,8 @@
 //! OleoStrut: a double-stage oleo-pneumatic landing-gear strut as an FMI 2.0 Co-Simulation FMU.
 //!
-//! * [`fmi2`]: the generic FMI 2.0 Co-Simulation export layer (C API, state machine, logging,
-//!   FMU-state serialization), reusable by any model that implements [`fmi2::FmuModel`].
+//! * [`fmi2`] (crate `fmi2-export`): the generic FMI 2.0 Co-Simulation export layer (C API,
+//!   state machine, logging, FMU-state serialization), reusable by any model that implements
+//!   [`fmi2::FmuModel`].
 //! * [`solver`]: the error-controlled integrator with switching-event location.
 //! * [`strut`]: the physics of MODEL.md and its binding to the FMI layer.
 
@@ -14,7 +15,8 @@ mod generated {
 }
 pub use generated::{GUID, MODEL_DESCRIPTION_XML};
 
-pub mod fmi2;
+/// The generic FMI 2.0 export layer (workspace crate `fmi2-export`).
+pub use fmi2_export as fmi2;
 
 // The FMU's C API: every fmi2* Co-Simulation function, for the strut model.
-export_fmi2!(strut::fmu::StrutFmu);
+fmi2_export::export_fmi2!(strut::fmu::StrutFmu);

@@ -11,8 +11,8 @@ macro_rules! export_fmi2 {
         mod fmi2_exports {
             #![allow(non_snake_case, clippy::missing_safety_doc)]
             use super::*;
-            use $crate::fmi2::api;
-            use $crate::fmi2::sys::*;
+            use $crate::api;
+            use $crate::sys::*;
             type Model = $model;
 
             #[no_mangle]
