@@ -14,7 +14,7 @@ case "$mode" in all | --system | --python) ;; *) die "usage: setup.sh [--system 
 
 setup_system() {
     command -v cargo >/dev/null 2>&1 ||
-        die "cargo not found: install the Rust toolchain (https://rustup.rs) and put ~/.cargo/bin on PATH"
+        die "cargo not found: install the Rust toolchain (rustup) and put ~/.cargo/bin on PATH"
 
     local missing
     missing="$(missing_libclang)"
@@ -38,16 +38,17 @@ setup_system() {
 }
 
 setup_python() {
-    local python="${PYTHON:-python3}" req="$ROOT/requirements.txt" stamp="$VENV/.requirements.stamp" want
+    local python="${PYTHON:-python3}" req="$ROOT/requirements.txt" stamp="$VENV/.requirements.stamp"
+    local version='import sys; print(sys.version.split()[0])' want
     command -v "$python" >/dev/null 2>&1 || die "$python not found (Python 3.11 is expected)"
     # The stamp ties the venv to both the pins and the interpreter that made it.
-    want="$(sha256sum "$req" | cut -d' ' -f1) $("$python" -c 'import sys; print(sys.version.split()[0])')"
+    want="$(sha256sum "$req" | cut -d' ' -f1) $("$python" -c "$version")"
+    [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] && "$VENV/bin/python" -c '' 2>/dev/null && return 0
 
-    if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] && "$VENV/bin/python" -c '' 2>/dev/null; then
-        return 0
+    # A venv of another interpreter (or a broken one) is rebuilt rather than patched.
+    if [ -d "$VENV" ] && [ "$("$VENV/bin/python" -c "$version" 2>/dev/null)" != "${want#* }" ]; then
+        rm -rf "$VENV"
     fi
-    # A venv from another interpreter (or a broken one) is rebuilt rather than patched.
-    if [ -d "$VENV" ] && ! "$VENV/bin/python" -c '' 2>/dev/null; then rm -rf "$VENV"; fi
     [ -x "$VENV/bin/python" ] || { say "creating $VENV"; "$python" -m venv "$VENV"; }
     say "installing Python packages from requirements.txt into .venv"
     PIP_NO_INPUT=1 "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r "$req"

@@ -8,7 +8,8 @@
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
-        mod fmi2_exports {
+        /// The exported C functions (public so that in-process harnesses can call them too).
+        pub mod fmi2_exports {
             #![allow(non_snake_case, clippy::missing_safety_doc)]
             use super::*;
             use $crate::api;

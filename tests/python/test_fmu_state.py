@@ -93,13 +93,13 @@ def corrupted(blob: bytes, guid: str) -> dict[str, bytes]:
         "empty": b"",
         "garbage": bytes(range(256)) * (1 + len(blob) // 256),
     }
-    # Another model's blob: the same bytes under a different GUID (if it is stored as text).
+    # Another model's or format version's blob: any byte of the header (magic, version, GUID)
+    # changed, if the GUID is stored as text so that the header can be found from outside.
     at = blob.find(guid.encode())
-    if at >= 0:
+    for i in range(at + len(guid) if at >= 0 else 0):
         other = bytearray(blob)
-        i = at + len(guid) - 2
-        other[i] = ord("0") if other[i] != ord("0") else ord("1")
-        bad["other GUID"] = bytes(other)
+        other[i] ^= 0x01
+        bad[f"header byte {i} changed"] = bytes(other)
     return bad
 
 

@@ -55,8 +55,8 @@ def test_landing_peaks_are_physical(landing_metrics, params):
     assert 30e3 < m.force_peak < 200e3, m
     assert 0.05 < m.t_pk < 0.5, m
     assert m.load_factor_peak == pytest.approx(m.force_peak / (params["upper.mass"] * params["gravity"]))
-    # A strut that absorbed only the kinetic energy at constant force would give 0.5; the tyre
-    # takes part of it, so the ratio is below that, but not absurdly (paper: 0.4685).
+    # Paper eq. 8: 0.5 for a square-wave strut that absorbs only the kinetic energy; the paper
+    # reports 0.4685, this design about 0.53 (the lifted weight's potential energy adds to it).
     assert 0.2 < m.ratio < 0.6, m
     assert 0.3 < m.efficiency <= 1.0, m
 
@@ -116,7 +116,7 @@ def test_landing_does_not_depend_on_the_communication_step(unzipdir, landing_met
     assert diff < 1e-4 * landing_metrics.force_peak, f"max |dF| = {diff} N"
 
 
-def test_single_stage_configuration(unzipdir, model_description, variables):
+def test_single_stage_configuration(unzipdir, model_description):
     result = simulate(unzipdir, start_values=SINGLE_STAGE,
                       output=["strut.force", "strut.stroke", "gas.secondary_active", "energy.balance_error",
                               "strut.breakover_stroke", "strut.static_stroke"])
@@ -132,8 +132,6 @@ def test_single_stage_configuration(unzipdir, model_description, variables):
 
 BUMP = om.BUMP_SEMI_PREPARED
 BUMP_END = BUMP["t0"] + BUMP["length"] / BUMP["speed"]
-
-
 BUMP_STOP = 3.0  # MODEL.md §8.3: the run ends at 3 s; at 1.5 s the heave motion still rings.
 
 
