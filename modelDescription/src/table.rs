@@ -134,8 +134,9 @@ pub enum BaseType {
 pub struct Dependencies {
     /// Inputs with direct feedthrough at communication points (ModelStructure/Outputs).
     pub inputs: &'static [&'static str],
-    /// Parameters the formula of this unknown uses directly (ModelStructure/InitialUnknowns).
-    pub parameters: &'static [&'static str],
+    /// Parameters the formula of this unknown uses directly (ModelStructure/InitialUnknowns),
+    /// as a list of groups so that a table can name shared groups once.
+    pub parameters: &'static [&'static [&'static str]],
     /// True if the unknown is computed from the model's state, so that in Initialization Mode
     /// it also depends on `ModelInfo::initial_state_knowns`.
     pub state: bool,
@@ -183,7 +184,7 @@ impl Variable {
     pub const fn depends(
         mut self,
         inputs: &'static [&'static str],
-        parameters: &'static [&'static str],
+        parameters: &'static [&'static [&'static str]],
         state: bool,
     ) -> Self {
         self.dependencies = Some(Dependencies {
@@ -301,7 +302,11 @@ pub fn check_table(info: &ModelInfo, vars: &[Variable]) -> Result<(), String> {
             ));
         }
         if let Some(d) = a.dependencies {
-            for n in d.inputs.iter().chain(d.parameters) {
+            for n in d
+                .inputs
+                .iter()
+                .chain(d.parameters.iter().copied().flatten())
+            {
                 let known = vars
                     .iter()
                     .find(|v| v.name == *n)
@@ -329,7 +334,12 @@ pub fn check_table(info: &ModelInfo, vars: &[Variable]) -> Result<(), String> {
 /// Initial-mode knowns of an unknown: its own parameters and inputs, plus the initial-state
 /// knowns when it is computed from the state. Sorted by name, without duplicates.
 pub fn initial_dependencies(info: &ModelInfo, deps: &Dependencies) -> Vec<&'static str> {
-    let mut names: Vec<&'static str> = deps.inputs.iter().chain(deps.parameters).copied().collect();
+    let mut names: Vec<&'static str> = deps
+        .inputs
+        .iter()
+        .chain(deps.parameters.iter().copied().flatten())
+        .copied()
+        .collect();
     if deps.state {
         names.extend_from_slice(info.initial_state_knowns);
     }

@@ -1179,7 +1179,7 @@ mod tests {
             Some(Initial::Calculated),
             real(None, "N", "kN"),
         )
-        .depends(&["w", "u"], &["p"], true),
+        .depends(&["w", "u"], &[&["p"]], true),
         var(
             "z",
             21,
@@ -1206,7 +1206,7 @@ mod tests {
             Some(Initial::Calculated),
             real(None, "Pa", ""),
         )
-        .depends(&[], &["q", "p"], false),
+        .depends(&[], &[&["q", "p"]], false),
     ];
 
     fn deps(u: &Unknown) -> Vec<u32> {

@@ -185,83 +185,17 @@ const ORIFICE: &[&str] = &[
     "orifice.count_extension",
 ];
 const STOPS: &[&str] = &["strut.stroke_max", "stop.stiffness", "stop.damping"];
+const FRICTION: &[&str] = &["friction.force", "friction.velocity_scale"];
+const TIRE: &[&str] = &["tire.stiffness", "tire.damping"];
+const WEIGHT: &[&str] = &["gravity", "upper.mass", "lift_fraction", "coupling"];
 /// Everything the total strut force is computed from.
-const STRUT: &[&str] = &[
-    "ambient_pressure",
-    "strut.area_pneumatic",
-    "gas.polytropic_exponent",
-    "gas.primary.volume",
-    "gas.primary.pressure",
-    "gas.secondary.volume",
-    "gas.secondary.pressure",
-    "strut.area_hydraulic",
-    "oil.density",
-    "oil.kinematic_viscosity",
-    "orifice.diameter",
-    "orifice.length",
-    "orifice.count_compression",
-    "orifice.count_extension",
-    "friction.force",
-    "friction.velocity_scale",
-    "strut.stroke_max",
-    "stop.stiffness",
-    "stop.damping",
-];
+const STRUT: &[&[&str]] = &[GAS, ORIFICE, FRICTION, STOPS];
 /// The strut force plus what turns it into an acceleration or a load factor.
-const STRUT_AND_WEIGHT: &[&str] = &[
-    "ambient_pressure",
-    "strut.area_pneumatic",
-    "gas.polytropic_exponent",
-    "gas.primary.volume",
-    "gas.primary.pressure",
-    "gas.secondary.volume",
-    "gas.secondary.pressure",
-    "strut.area_hydraulic",
-    "oil.density",
-    "oil.kinematic_viscosity",
-    "orifice.diameter",
-    "orifice.length",
-    "orifice.count_compression",
-    "orifice.count_extension",
-    "friction.force",
-    "friction.velocity_scale",
-    "strut.stroke_max",
-    "stop.stiffness",
-    "stop.damping",
-    "gravity",
-    "upper.mass",
-    "lift_fraction",
-    "coupling",
-];
+const STRUT_AND_WEIGHT: &[&[&str]] = &[GAS, ORIFICE, FRICTION, STOPS, WEIGHT];
 /// The energy balance uses every physical parameter.
-const ALL_PHYSICAL: &[&str] = &[
-    "ambient_pressure",
-    "strut.area_pneumatic",
-    "gas.polytropic_exponent",
-    "gas.primary.volume",
-    "gas.primary.pressure",
-    "gas.secondary.volume",
-    "gas.secondary.pressure",
-    "strut.area_hydraulic",
-    "oil.density",
-    "oil.kinematic_viscosity",
-    "orifice.diameter",
-    "orifice.length",
-    "orifice.count_compression",
-    "orifice.count_extension",
-    "friction.force",
-    "friction.velocity_scale",
-    "strut.stroke_max",
-    "stop.stiffness",
-    "stop.damping",
-    "gravity",
-    "upper.mass",
-    "lower.mass",
-    "lift_fraction",
-    "coupling",
-    "tire.stiffness",
-    "tire.damping",
-];
+const ALL_PHYSICAL: &[&[&str]] = &[GAS, ORIFICE, FRICTION, STOPS, WEIGHT, TIRE, &["lower.mass"]];
+/// What the static equilibrium of MODEL.md §8.1 depends on.
+const STATIC: &[&[&str]] = &[GAS, &["gravity", "upper.mass"]];
 
 pub const MODEL_INFO: ModelInfo = ModelInfo {
     model_name: "OleoStrut",
@@ -419,7 +353,7 @@ const fn output(
     display: &'static str,
     description: &'static str,
     inputs: &'static [&'static str],
-    parameters: &'static [&'static str],
+    parameters: &'static [&'static [&'static str]],
 ) -> Variable {
     real(
         vr,
@@ -439,7 +373,7 @@ const fn calculated(
     name: &'static str,
     unit: &'static str,
     display: &'static str,
-    parameters: &'static [&'static str],
+    parameters: &'static [&'static [&'static str]],
     description: &'static str,
 ) -> Variable {
     real(
@@ -504,7 +438,7 @@ const fn boolean_output(
     name: &'static str,
     description: &'static str,
     inputs: &'static [&'static str],
-    parameters: &'static [&'static str],
+    parameters: &'static [&'static [&'static str]],
 ) -> Variable {
     Variable {
         name,
@@ -561,12 +495,12 @@ pub const VARIABLES: &[Variable] = &[
     output(vr::STRUT_FORCE, "strut.force", "N", "kN", "Strut force F_s (compression positive); in attachment mode the force on the airframe, upward positive", &[POS, VEL], STRUT),
     output(vr::STROKE, "strut.stroke", "m", "mm", "Stroke s (compression positive, 0 = fully extended)", &[POS], &[]),
     output(vr::STROKE_RATE, "strut.stroke_rate", "m/s", "", "Stroke rate (positive while compressing)", &[VEL], &[]),
-    output(vr::GAS_FORCE, "strut.gas_force", "N", "kN", "Gas spring force F_g = (p - p_atm) A_a", &[POS], GAS),
-    output(vr::HYDRAULIC_FORCE, "strut.hydraulic_force", "N", "kN", "Orifice damping force F_h (Merritt discharge coefficient)", &[VEL], ORIFICE),
-    output(vr::FRICTION_FORCE_OUT, "strut.friction_force", "N", "kN", "Seal friction force F_f", &[VEL], &["friction.force", "friction.velocity_scale"]),
-    output(vr::STOP_FORCE, "strut.stop_force", "N", "kN", "End-stop force F_T + F_B (negative on the top-out stop)", &[POS, VEL], STOPS),
-    output(vr::GAS_PRESSURE, "gas.pressure", "Pa", "MPa", "Gas pressure p (absolute)", &[POS], GAS),
-    output(vr::TIRE_FORCE, "tire.force", "N", "kN", "Tyre force F_t (>= 0, upward on the wheel)", &[ZR, ZRD], &["tire.stiffness", "tire.damping"]),
+    output(vr::GAS_FORCE, "strut.gas_force", "N", "kN", "Gas spring force F_g = (p - p_atm) A_a", &[POS], &[GAS]),
+    output(vr::HYDRAULIC_FORCE, "strut.hydraulic_force", "N", "kN", "Orifice damping force F_h (Merritt discharge coefficient)", &[VEL], &[ORIFICE]),
+    output(vr::FRICTION_FORCE_OUT, "strut.friction_force", "N", "kN", "Seal friction force F_f", &[VEL], &[FRICTION]),
+    output(vr::STOP_FORCE, "strut.stop_force", "N", "kN", "End-stop force F_T + F_B (negative on the top-out stop)", &[POS, VEL], &[STOPS]),
+    output(vr::GAS_PRESSURE, "gas.pressure", "Pa", "MPa", "Gas pressure p (absolute)", &[POS], &[GAS]),
+    output(vr::TIRE_FORCE, "tire.force", "N", "kN", "Tyre force F_t (>= 0, upward on the wheel)", &[ZR, ZRD], &[TIRE]),
     output(vr::TIRE_DEFLECTION, "tire.deflection", "m", "mm", "Tyre deflection delta = z_r - y_L (compression positive)", &[ZR], &[]),
     output(vr::UPPER_POSITION, "upper.position", "m", "mm", "Upper-mass position y_U (attachment mode: echoes attachment.position)", &[POS], &[]),
     output(vr::UPPER_VELOCITY, "upper.velocity", "m/s", "", "Upper-mass velocity v_U (attachment mode: echoes attachment.velocity)", &[VEL], &[]),
@@ -578,9 +512,9 @@ pub const VARIABLES: &[Variable] = &[
     output(vr::ENERGY_FRICTION, "energy.friction", "J", "kJ", "Energy dissipated by seal friction since the start, D_f", &[], &[]),
     output(vr::ENERGY_ROAD_WORK, "energy.road_work", "J", "kJ", "Work done by the road on the tyre since the start, W_r", &[], &[]),
     output(vr::ENERGY_BALANCE_ERROR, "energy.balance_error", "J", "", "Residual of the energy balance (MODEL.md 7): an integration-error measure", &[], ALL_PHYSICAL),
-    boolean_output(vr::SECONDARY_ACTIVE, "gas.secondary_active", "True while the separator has lifted off (s > s_b, second stage)", &[POS], GAS),
+    boolean_output(vr::SECONDARY_ACTIVE, "gas.secondary_active", "True while the separator has lifted off (s > s_b, second stage)", &[POS], &[GAS]),
     boolean_output(vr::TIRE_IN_CONTACT, "tire.in_contact", "True while the tyre touches the road (delta > 0)", &[ZR], &[]),
-    calculated(vr::BREAKOVER_STROKE, "strut.breakover_stroke", "m", "mm", GAS, "Break-over stroke s_b where the secondary chamber opens (1e10 m for a single stage)"),
-    calculated(vr::STATIC_STROKE, "strut.static_stroke", "m", "mm", &["gravity", "upper.mass", "ambient_pressure", "strut.area_pneumatic", "gas.polytropic_exponent", "gas.primary.volume", "gas.primary.pressure", "gas.secondary.volume", "gas.secondary.pressure"], "Static stroke s_s under the full weight M_U g (no lift, MODEL.md 8.1)"),
-    calculated(vr::STATIC_STIFFNESS, "strut.static_stiffness", "N/m", "kN/m", &["gravity", "upper.mass", "ambient_pressure", "strut.area_pneumatic", "gas.polytropic_exponent", "gas.primary.volume", "gas.primary.pressure", "gas.secondary.volume", "gas.secondary.pressure"], "Gas-spring tangent stiffness K_s at the static stroke"),
+    calculated(vr::BREAKOVER_STROKE, "strut.breakover_stroke", "m", "mm", &[GAS], "Break-over stroke s_b where the secondary chamber opens (1e10 m for a single stage)"),
+    calculated(vr::STATIC_STROKE, "strut.static_stroke", "m", "mm", STATIC, "Static stroke s_s under the full weight M_U g (no lift, MODEL.md 8.1)"),
+    calculated(vr::STATIC_STIFFNESS, "strut.static_stiffness", "N/m", "kN/m", STATIC, "Gas-spring tangent stiffness K_s at the static stroke"),
 ];
