@@ -196,6 +196,9 @@ fn every_variable_is_served_by_the_dispatch() {
 #[test]
 fn the_model_declares_every_log_category_the_layer_uses() {
     for name in crate::fmi2::logger::REQUIRED_CATEGORIES {
-        assert!(MODEL_INFO.log_categories.iter().any(|c| c.name == name), "{name} not declared");
+        assert!(
+            MODEL_INFO.log_categories.iter().any(|c| c.name == name),
+            "{name} not declared"
+        );
     }
 }
