@@ -1,6 +1,8 @@
 //! OleoStrut as an [`FmuModel`]: value-reference dispatch, the communication step with its
 //! input handling and energy bookkeeping, and the model's part of the FMU state.
 
+use std::borrow::Cow;
+
 use model_description::{Causality, ModelInfo, Variable};
 
 use super::dynamics::{InputTrack, Inputs, Outputs, StrutSystem, N_EVENTS, N_STATES, Y_L, Y_U};
@@ -76,12 +78,13 @@ pub struct StrutFmu {
 }
 
 impl StrutFmu {
-    fn strut(&self) -> Result<Strut, String> {
+    /// The strut of the run, or (in Initialization Mode) one built from the current parameters.
+    fn strut(&self) -> Result<Cow<'_, Strut>, String> {
         match &self.strut {
-            Some(s) => Ok(s.clone()),
+            Some(s) => Ok(Cow::Borrowed(s)),
             None => {
                 self.params.validate().map_err(|e| e.to_string())?;
-                Ok(Strut::new(&self.params))
+                Ok(Cow::Owned(Strut::new(&self.params)))
             }
         }
     }
