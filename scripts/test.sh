@@ -21,6 +21,8 @@ cargo test --workspace --release || failed+=("cargo test")
 if [ "$built" = yes ]; then
     say "pytest tests/python"
     "$VENV/bin/python" -m pytest tests/python -q || failed+=("pytest")
+    say "pytest studies/tests"
+    "$VENV/bin/python" -m pytest studies/tests -q || failed+=("pytest studies")
 else
     say "pytest skipped: the FMU did not build"
 fi

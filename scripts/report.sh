@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The paper's studies on the built FMU (MODEL.md §8): landing, bumps and stepped-sine
+# transmissibility for the single- and the double-stage strut, plus the checks against closed forms.
+# Writes the report folder out/report/ (summary.md, summary.html, PNGs, CSV tables, metrics.json,
+# time series) and the FMI cross-check artefacts of the default experiment in target/fmu/crosscheck/.
+# Extra arguments go to `python -m oleostrut_studies` (studies/oleostrut_studies/cli.py), e.g.
+#   bash scripts/report.sh --quick
+#   bash scripts/report.sh --studies landing,bump --configs double --set gas.primary.pressure=4e6
+#   bash scripts/report.sh --out /tmp/report --fmu path/to/OleoStrut.fmu
+set -euo pipefail
+# shellcheck source=scripts/lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cd "$ROOT"
+
+bash scripts/setup.sh
+# Build the FMU unless another one is given with --fmu.
+for arg in "$@"; do
+    case "$arg" in --fmu | --fmu=*) given_fmu=yes ;; esac
+done
+[ -n "${given_fmu:-}" ] || bash scripts/build-fmu.sh >/dev/null
+
+say "python -m oleostrut_studies $*"
+PYTHONPATH="$ROOT/studies${PYTHONPATH:+:$PYTHONPATH}" "$VENV/bin/python" -m oleostrut_studies "$@"
