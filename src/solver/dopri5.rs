@@ -15,11 +15,17 @@
 //!   extension, so no error-controlled step ever straddles one.
 //!
 //! # Determinism
-//! The only state carried from one [`Integrator::advance`] call to the next is the proposed
-//! step size (plus statistics, which never influence the result). The FSAL derivative is
-//! recomputed at the start of every call, the step-size controller is a plain (memoryless)
-//! I-controller, and nothing else is cached: the future of an integration depends only on
+//! The only state carried from one [`Integrator::advance`] call to the next that influences
+//! the result is the proposed step size (statistics never do). The step-size controller is a
+//! plain (memoryless) I-controller: the future of an integration depends only on
 //! (system, tolerances, t, x, modes, proposed step), bit for bit.
+//!
+//! [`Integrator::advance_reusing`] may in addition reuse the FSAL derivative (and switching
+//! functions) of the point where the previous call ended instead of evaluating them again. It
+//! does so only when that point, its modes and the caller's identity of the right-hand side
+//! ([`RhsKey`]) are bitwise equal to the new start, i.e. when the evaluation would give the very
+//! same bits, so the results are identical with and without the cache (which is therefore not
+//! part of any saved state: a restored integrator simply evaluates once more).
 
 // The inner loops run in lock step over several fixed-size arrays; index loops are clearest.
 #![allow(clippy::needless_range_loop)]
@@ -40,6 +46,13 @@ const FAC_MAX: f64 = 10.0;
 const FAIL_SHRINK: f64 = 0.25;
 /// The last step of an interval may be stretched by this factor to avoid a sliver step.
 const LAST_STEP_STRETCH: f64 = 1.01;
+/// Factor on Hairer's initial step estimate. HINIT assumes a solution that is smooth on the
+/// scale of the step; a landing starts at touchdown with a transient of some ten microseconds
+/// (the friction's tanh as the stroke rate leaves 0, the Merritt switch), which HINIT's 1 ms
+/// first step jumps over with a fooled error estimate: the default landing was off by
+/// 6.8e-5 of the peak force at t = 1 ms, and is off by 6e-7 starting 100 times smaller. The
+/// controller grows the step tenfold per step, so this costs two or three steps once per run.
+const INITIAL_STEP_SAFETY: f64 = 0.01;
 /// Probe time used by [`Integrator::restart_modes`] to resolve `g_i == 0`:
 /// `max(PROBE_ABS, PROBE_REL |t|)`, i.e. 1 ns up to t = 1000 s and then thousands of ulps of
 /// `t` (so that `t + eps` is resolved), far below the model's 0.2 ms time constants.
@@ -91,6 +104,26 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
+/// The caller's identity of the right-hand side at one instant, for
+/// [`Integrator::advance_reusing`]: two keys may only be equal (bitwise) if `derivative` and
+/// `switching` at that instant give bitwise identical results for every `(x, modes)`. Pad
+/// unused words with 0.
+pub type RhsKey = [u64; 8];
+
+/// FSAL derivative and switching functions at the point where the last call ended.
+/// Updated in place (no `Option` moves of the whole record on the hot path).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Fsal<const N: usize, const M: usize> {
+    /// False until an `advance_reusing` call completes with a current derivative.
+    valid: bool,
+    key: RhsKey,
+    t: f64,
+    x: [f64; N],
+    modes: u32,
+    k1: [f64; N],
+    g: [f64; M],
+}
+
 /// Why a trial step failed before its error test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Fail {
@@ -107,6 +140,8 @@ pub struct Integrator<const N: usize, const M: usize> {
     /// Proposed size of the next step; 0 = choose automatically.
     h: f64,
     stats: Statistics,
+    /// End point of the last [`Integrator::advance_reusing`] call, if it completed.
+    fsal: Fsal<N, M>,
 }
 
 impl<const N: usize, const M: usize> Default for Integrator<N, M> {
@@ -273,6 +308,15 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
         Self {
             h: 0.0,
             stats: Statistics::default(),
+            fsal: Fsal {
+                valid: false,
+                key: [0; 8],
+                t: 0.0,
+                x: [0.0; N],
+                modes: 0,
+                k1: [0.0; N],
+                g: [0.0; M],
+            },
         }
     }
 
@@ -323,8 +367,12 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
     /// a failure, `StepSizeTooSmall` after failed error tests). A failure at an accepted point
     /// (the start, or just after an event) is reported at once.
     ///
-    /// Cost: one derivative evaluation (FSAL restart) and one `switching` call per call, six
-    /// evaluations and one `switching` call per step, plus the root finding at events.
+    /// After an event the step size restarts as at a start (the cautious initial-step
+    /// estimate) unless the proposal is smaller: the new mode is a new smooth right-hand side.
+    ///
+    /// Cost: one derivative evaluation (FSAL restart) and one `switching` call per call (none
+    /// with [`Self::advance_reusing`] when nothing changed), six evaluations and one
+    /// `switching` call per step, plus the root finding and two evaluations at events.
     #[allow(clippy::too_many_arguments)]
     pub fn advance<S: HybridSystem<N, M>>(
         &mut self,
@@ -335,6 +383,54 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
         modes: &mut u32,
         t_end: f64,
         on_event: &mut dyn FnMut(Event),
+    ) -> Result<(), SolverError> {
+        self.advance_impl(sys, tol, t, x, modes, t_end, on_event, None)
+    }
+
+    /// [`Self::advance`], reusing the FSAL derivative and switching functions of the point
+    /// where the previous `advance_reusing` call ended when the new start is that very point:
+    /// same `t`, `x` and `modes` (bitwise) and `rhs_at_start` equal to that call's
+    /// `rhs_at_end`. `rhs_at_start` / `rhs_at_end` identify the right-hand side at `*t` and at
+    /// `t_end` (see [`RhsKey`]; they must also tell apart every system this integrator is used
+    /// with). The results are bitwise the same as with [`Self::advance`]; the saving is one
+    /// derivative evaluation per call, typically one in seven or eight.
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance_reusing<S: HybridSystem<N, M>>(
+        &mut self,
+        sys: &S,
+        tol: &Tolerances<N>,
+        t: &mut f64,
+        x: &mut [f64; N],
+        modes: &mut u32,
+        t_end: f64,
+        on_event: &mut dyn FnMut(Event),
+        rhs_at_start: &RhsKey,
+        rhs_at_end: &RhsKey,
+    ) -> Result<(), SolverError> {
+        self.advance_impl(
+            sys,
+            tol,
+            t,
+            x,
+            modes,
+            t_end,
+            on_event,
+            Some((rhs_at_start, rhs_at_end)),
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn advance_impl<S: HybridSystem<N, M>>(
+        &mut self,
+        sys: &S,
+        tol: &Tolerances<N>,
+        t: &mut f64,
+        x: &mut [f64; N],
+        modes: &mut u32,
+        t_end: f64,
+        on_event: &mut dyn FnMut(Event),
+        keys: Option<(&RhsKey, &RhsKey)>,
     ) -> Result<(), SolverError> {
         if t_end.is_nan() || t.is_nan() {
             return Err(SolverError::NonFinite { time: *t });
@@ -356,13 +452,14 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
             x_new: [0.0; N],
         };
         let mut m = *modes;
-        let result = self.run(sys, tol, &mut w, &mut m, t_end, on_event);
+        let result = self.run(sys, tol, &mut w, &mut m, t_end, on_event, keys);
         *t = w.t;
         *x = w.x;
         *modes = m;
         result
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn run<S: HybridSystem<N, M>>(
         &mut self,
         sys: &S,
@@ -371,6 +468,7 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
         modes: &mut u32,
         t_end: f64,
         on_event: &mut dyn FnMut(Event),
+        keys: Option<(&RhsKey, &RhsKey)>,
     ) -> Result<(), SolverError> {
         if !w.t.is_finite() || !t_end.is_finite() || !all_finite(&w.x) {
             return Err(SolverError::NonFinite { time: w.t });
@@ -383,10 +481,30 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
         let hmin = 16.0 * f64::EPSILON * w.t.abs().max(t_end.abs());
         let mask = mode_mask(M);
 
-        // FSAL derivative and switching functions at the start: always recomputed.
-        eval(sys, &mut self.stats, w.t, &w.x, *modes, &mut w.k1).map_err(|f| fail_error(f, w.t))?;
+        // FSAL derivative and switching functions at the start: reused only if they would be
+        // recomputed to the same bits (see `advance_reusing`), else evaluated.
+        let c = &mut self.fsal;
+        let reuse = c.valid
+            && keys.is_some_and(|(start, _)| c.key == *start)
+            && c.t.to_bits() == w.t.to_bits()
+            && c.modes == *modes
+            && c.x
+                .iter()
+                .zip(&w.x)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        c.valid = false;
         let mut g0 = [0.0; M];
-        sys.switching(w.t, &w.x, &mut g0);
+        if reuse {
+            w.k1 = c.k1;
+            g0 = c.g;
+        } else {
+            eval(sys, &mut self.stats, w.t, &w.x, *modes, &mut w.k1)
+                .map_err(|f| fail_error(f, w.t))?;
+            sys.switching(w.t, &w.x, &mut g0);
+        }
+        // `w.k1` is the derivative at (w.t, w.x) under `modes` (false only after an event
+        // located exactly at t_end, where it is not recomputed).
+        let mut k1_current = true;
 
         let mut h = if self.h > 0.0 && self.h.is_finite() {
             self.h
@@ -458,6 +576,7 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
                 w.x = w.x_new;
                 w.k1 = w.k7;
                 g0 = g1;
+                k1_current = true;
                 continue;
             }
 
@@ -489,11 +608,33 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
             if n_events > MAX_EVENTS_PER_CALL {
                 return Err(SolverError::TooManyEvents { time: w.t });
             }
-            if w.t < t_end {
+            k1_current = w.t < t_end;
+            if k1_current {
                 // New modes: the FSAL derivative is stale.
                 eval(sys, &mut self.stats, w.t, &w.x, *modes, &mut w.k1)
                     .map_err(|f| fail_error(f, w.t))?;
+                // ... and the right-hand side is a new smooth function, typically with a
+                // transient (touchdown, an end stop, the Merritt switch as the stroke rate
+                // reverses): restart the step size as at a start unless the proposal is
+                // smaller. One evaluation per event; measured on 10 s over five semi-prepared
+                // bumps, the error of the 1 ms force outputs at tolerance 1e-6 drops from 4.2e-5
+                // to 9.9e-6 of the peak force for 1 % more evaluations (benches/fmu.rs).
+                let h0 = self.initial_step(sys, tol, w, *modes, hmax);
+                if h0 < h {
+                    h = h0.max(hmin);
+                    self.h = h;
+                }
             }
+        }
+        if let (Some((_, end)), true) = (keys, k1_current) {
+            let c = &mut self.fsal;
+            c.valid = true;
+            c.key = *end;
+            c.t = w.t;
+            c.x = w.x;
+            c.modes = *modes;
+            c.k1 = w.k1;
+            c.g = g0;
         }
         Ok(())
     }
@@ -577,7 +718,8 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
         }
     }
 
-    /// Hairer's initial step heuristic (HINIT of DOPRI5, order 5).
+    /// Hairer's initial step heuristic (HINIT of DOPRI5, order 5), made
+    /// [`INITIAL_STEP_SAFETY`] times more cautious.
     fn initial_step<S: HybridSystem<N, M>>(
         &mut self,
         sys: &S,
@@ -623,7 +765,7 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
         } else {
             (0.01 / der12).powf(0.2)
         };
-        let h = (100.0 * h).min(h1).min(hmax);
+        let h = (INITIAL_STEP_SAFETY * (100.0 * h).min(h1)).min(hmax);
         // Overflowing scaled norms can give 0 or NaN: fall back to a small step.
         if h > 0.0 && h.is_finite() {
             h
@@ -777,6 +919,124 @@ fn find_root<S: HybridSystem<N, M>, const N: usize, const M: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::solver::OutOfDomain;
+
+    /// A damped oscillator pushed by a step input `u` held over each call, with a stop at
+    /// x = -0.5 (mode bit 0 while x < -0.5) and a time switch at t = 2.5 exactly on a
+    /// communication point (bit 1 while t < 2.5).
+    struct Forced {
+        u: f64,
+    }
+    impl HybridSystem<2, 2> for Forced {
+        fn derivative(
+            &self,
+            t: f64,
+            x: &[f64; 2],
+            m: u32,
+            dx: &mut [f64; 2],
+        ) -> Result<(), OutOfDomain> {
+            let stop = if m & 1 != 0 { -1e3 * (x[0] + 0.5) } else { 0.0 };
+            let late = if m & 2 != 0 { 0.0 } else { 0.3 * t.sin() };
+            dx[0] = x[1];
+            dx[1] = self.u - 4.0 * x[0] - 0.2 * x[1] + stop + late;
+            Ok(())
+        }
+        fn switching(&self, t: f64, x: &[f64; 2], g: &mut [f64; 2]) {
+            g[0] = -0.5 - x[0];
+            g[1] = 2.5 - t;
+        }
+    }
+
+    /// Runs 0..6 in steps of 0.25 with `u` changing every 1.0; with `reuse`, through
+    /// `advance_reusing` keyed by `u`.
+    fn forced_run(reuse: bool) -> (Vec<[u64; 2]>, Statistics) {
+        let tol = Tolerances {
+            relative: 1e-9,
+            absolute: [1e-9; 2],
+            max_step: f64::INFINITY,
+        };
+        let mut integ = Integrator::<2, 2>::new();
+        let (mut t, mut x) = (0.0, [0.0, 2.0]);
+        let mut out = Vec::new();
+        for k in 0..24 {
+            let sys = Forced {
+                u: (k / 4) as f64 * 0.7 - 1.0,
+            };
+            let key = [sys.u.to_bits(), 0, 0, 0, 0, 0, 0, 0];
+            let mut m = Integrator::<2, 2>::restart_modes(&sys, t, &x);
+            let t_end = 0.25 * (k + 1) as f64;
+            let on_event = &mut |_| {};
+            if reuse {
+                integ.advance_reusing(
+                    &sys, &tol, &mut t, &mut x, &mut m, t_end, on_event, &key, &key,
+                )
+            } else {
+                integ.advance(&sys, &tol, &mut t, &mut x, &mut m, t_end, on_event)
+            }
+            .unwrap();
+            out.push(x.map(f64::to_bits));
+        }
+        (out, integ.statistics())
+    }
+
+    #[test]
+    fn reusing_the_fsal_derivative_changes_no_bit() {
+        let (plain, s_plain) = forced_run(false);
+        let (reused, s_reused) = forced_run(true);
+        assert_eq!(plain, reused);
+        assert_eq!(s_plain.steps, s_reused.steps);
+        assert!(s_plain.events >= 3, "{s_plain:?}");
+        // 24 calls, of which the first, the five after an input change and the one after the
+        // event at t = 2.5 (a communication point) cannot reuse.
+        assert_eq!(s_plain.evaluations - s_reused.evaluations, 24 - 7);
+        // A copy of the integrator carries the cache with it; a fresh one with the proposed
+        // step alone (a restored FMU state) recomputes and continues identically.
+        let sys = Forced { u: 0.4 };
+        let tol = Tolerances {
+            relative: 1e-9,
+            absolute: [1e-9; 2],
+            max_step: f64::INFINITY,
+        };
+        let key = [sys.u.to_bits(), 0, 0, 0, 0, 0, 0, 0];
+        let mut a = Integrator::<2, 2>::new();
+        let (mut t, mut x, mut m) = (0.0, [0.2, 0.0], 0);
+        a.advance_reusing(
+            &sys,
+            &tol,
+            &mut t,
+            &mut x,
+            &mut m,
+            0.5,
+            &mut |_| {},
+            &key,
+            &key,
+        )
+        .unwrap();
+        let mut b = Integrator::<2, 2>::new();
+        b.set_proposed_step(a.proposed_step());
+        let mut runs = Vec::new();
+        for integ in [&mut a, &mut b] {
+            let (mut t, mut x, mut m) = (t, x, m);
+            for k in 1..=4 {
+                let t_end = 0.5 + 0.5 * k as f64;
+                integ
+                    .advance_reusing(
+                        &sys,
+                        &tol,
+                        &mut t,
+                        &mut x,
+                        &mut m,
+                        t_end,
+                        &mut |_| {},
+                        &key,
+                        &key,
+                    )
+                    .unwrap();
+            }
+            runs.push((t.to_bits(), x.map(f64::to_bits), m));
+        }
+        assert_eq!(runs[0], runs[1]);
+    }
 
     #[test]
     fn fifth_root_is_accurate_where_used() {

@@ -1,7 +1,7 @@
 //! The strut's force laws (MODEL.md §4, §5) with every constant precomputed once.
 //!
-//! [`Strut::forces`] is the hot path of the FMU: one `powf` (gas), one `tanh` (friction), one
-//! `sqrt` in the turbulent orifice regime, no allocation. The discrete modes (gas stage,
+//! [`Strut::forces`] is the hot path of the FMU: one `ln` and one `exp` (gas), one `tanh`
+//! (friction), one `sqrt` in the turbulent orifice regime, no allocation. The discrete modes (gas stage,
 //! stops, Merritt regime) are passed in and held; the continuous switching functions that
 //! move them live in [`super::dynamics`].
 

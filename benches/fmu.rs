@@ -1,0 +1,445 @@
+//! Benchmark of the built FMU through its C API, the way a co-simulation master drives it
+//! (`cargo bench --bench fmu`; plain `std::time::Instant`, no harness).
+//!
+//! Two runs at 1 ms communication steps:
+//! * **landing**: the default experiment (MODEL.md §8.2, default parameters), 1.5 s, reading
+//!   `strut.force` after every step;
+//! * **bumps**: 10 s of taxiing from static equilibrium (`initial.condition` = 2,
+//!   `lift_fraction` = 0) over the semi-prepared MIL-A-8863C 1 − cos bump of §8.3
+//!   (H = 0.0532 m, L = 0.6096 m, V = 3 m/s), **repeated every 2 s** from t0 = 0.2 s (five bumps
+//!   at 0.2, 2.2, …, 8.2 s); `road.height` and `road.rate` are set before every step, and
+//!   `strut.force` is read after it.
+//!
+//! Each run goes fmi2Instantiate → SetupExperiment → Enter/ExitInitializationMode → DoStep/GetReal
+//! per step → Terminate → FreeInstance, and the wall time covers all of it. It is repeated
+//! several times; the table shows the median and the minimum. The accuracy column is
+//! max |ΔF| / F_peak of `strut.force` at the 1 ms points against the same run at tolerance
+//! 1e-10 (`toleranceDefined`), F_peak = max |F| of that reference.
+//!
+//! The solver statistics (accepted/rejected steps, derivative evaluations, events) are not
+//! available through the C API; they come from a replica of `fmi2DoStep` on the crate's Rust
+//! API (same system, tolerances and integrator), which is checked to reproduce the C API's
+//! forces bit for bit (`replica` column), both with the FMU's reuse of the FSAL derivative
+//! across communication points and with it evaluated afresh at every step.
+//!
+//! `cargo bench` builds the library's cdylib together with its rlib, into
+//! `target/release/deps/liboleostrut.so` next to the bench executable; that fresh copy is the
+//! one loaded (cargo copies it up to `target/release/` only on `cargo build`, so that copy may
+//! be stale or missing; it is the fallback, as `fmi2_test_support::load` finds it). Environment:
+//! `OLEOSTRUT_BENCH_SECONDS` (time budget per row, default 1.5 s); arguments select runs by
+//! name (`cargo bench --bench fmu -- landing`).
+
+use std::ptr;
+use std::time::{Duration, Instant};
+
+use fmi2_test_support::*;
+use oleostrut::solver::{Integrator, Statistics, Tolerances};
+use oleostrut::strut::dynamics::{InputTrack, Inputs, StrutSystem, N_EVENTS, N_STATES, Y_L, Y_U};
+use oleostrut::strut::initial::initial_state;
+use oleostrut::strut::params::Params;
+use oleostrut::strut::physics::Strut;
+use oleostrut::strut::variables::{vr, INITIAL_STATIC};
+
+const OK: fmi2Status = fmi2Status_fmi2OK;
+const WARNING: fmi2Status = fmi2Status_fmi2Warning;
+
+/// Communication step.
+const H: f64 = 1e-3;
+/// The FMU's default tolerance (used when the master does not define one).
+const DEFAULT_TOLERANCE: f64 = 1e-6;
+/// Reference tolerance for the accuracy column.
+const REFERENCE_TOLERANCE: f64 = 1e-10;
+/// `LOCAL_ERROR_FRACTION` of src/strut/fmu.rs (private there); the replica's bitwise check
+/// against the C API catches a change.
+const LOCAL_ERROR_FRACTION: f64 = 0.3;
+
+/// Semi-prepared bump of MODEL.md §8.3.
+const BUMP_HEIGHT: f64 = 0.0532;
+const BUMP_LENGTH: f64 = 0.6096;
+const BUMP_SPEED: f64 = 3.0;
+const BUMP_START: f64 = 0.2;
+/// The bump repeats with this period over the 10 s run.
+const BUMP_PERIOD: f64 = 2.0;
+
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    Landing,
+    Bumps,
+}
+
+#[derive(Clone, Copy)]
+struct Scenario {
+    name: &'static str,
+    kind: Kind,
+    steps: usize,
+}
+
+impl Scenario {
+    fn simulated_time(&self) -> f64 {
+        self.steps as f64 * H
+    }
+}
+
+const SCENARIOS: [Scenario; 2] = [
+    Scenario {
+        name: "landing 1.5 s",
+        kind: Kind::Landing,
+        steps: 1500,
+    },
+    Scenario {
+        name: "bumps 10 s",
+        kind: Kind::Bumps,
+        steps: 10_000,
+    },
+];
+
+/// Road height and rate of the repeated 1 − cos bump at time `t`.
+fn road(t: f64) -> (f64, f64) {
+    let duration = BUMP_LENGTH / BUMP_SPEED;
+    let k = ((t - BUMP_START) / BUMP_PERIOD).floor().max(0.0);
+    let tau = t - BUMP_START - k * BUMP_PERIOD;
+    if (0.0..=duration).contains(&tau) {
+        let w = 2.0 * std::f64::consts::PI * BUMP_SPEED / BUMP_LENGTH;
+        (
+            0.5 * BUMP_HEIGHT * (1.0 - (w * tau).cos()),
+            0.5 * BUMP_HEIGHT * w * (w * tau).sin(),
+        )
+    } else {
+        (0.0, 0.0)
+    }
+}
+
+/// One pass through the C API; returns `strut.force` after every step.
+fn run_c_api(lib: &Fmi2Binding, sc: &Scenario, tolerance: Option<f64>, forces: &mut Vec<f64>) {
+    forces.clear();
+    let log = Log::default();
+    let functions = callbacks(&log);
+    let (name, guid) = (c("bench"), c(oleostrut::GUID));
+    let check = |what: &str, s: fmi2Status| {
+        assert!(
+            s == OK || s == WARNING,
+            "{what}: status {s}: {:?}",
+            log.texts()
+        );
+    };
+    unsafe {
+        let inst = lib.fmi2Instantiate(
+            name.as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            guid.as_ptr(),
+            ptr::null(),
+            &functions,
+            0,
+            0,
+        );
+        assert!(!inst.is_null(), "fmi2Instantiate: {:?}", log.texts());
+        if sc.kind == Kind::Bumps {
+            let (r, v) = (vr::INITIAL_CONDITION, INITIAL_STATIC);
+            check("initial.condition", lib.fmi2SetInteger(inst, &r, 1, &v));
+            let (r, v) = (vr::LIFT_FRACTION, 0.0);
+            check("lift_fraction", lib.fmi2SetReal(inst, &r, 1, &v));
+        }
+        check(
+            "fmi2SetupExperiment",
+            lib.fmi2SetupExperiment(
+                inst,
+                tolerance.is_some() as fmi2Boolean,
+                tolerance.unwrap_or(0.0),
+                0.0,
+                0,
+                0.0,
+            ),
+        );
+        check(
+            "fmi2EnterInitializationMode",
+            lib.fmi2EnterInitializationMode(inst),
+        );
+        check(
+            "fmi2ExitInitializationMode",
+            lib.fmi2ExitInitializationMode(inst),
+        );
+        let road_refs = [vr::ROAD_HEIGHT, vr::ROAD_RATE];
+        let force_ref = vr::STRUT_FORCE;
+        let mut t = 0.0;
+        for _ in 0..sc.steps {
+            if sc.kind == Kind::Bumps {
+                let (z, r) = road(t);
+                check(
+                    "fmi2SetReal",
+                    lib.fmi2SetReal(inst, road_refs.as_ptr(), 2, [z, r].as_ptr()),
+                );
+            }
+            check("fmi2DoStep", lib.fmi2DoStep(inst, t, H, 1));
+            t += H;
+            let mut f = f64::NAN;
+            check("fmi2GetReal", lib.fmi2GetReal(inst, &force_ref, 1, &mut f));
+            forces.push(f);
+        }
+        check("fmi2Terminate", lib.fmi2Terminate(inst));
+        lib.fmi2FreeInstance(inst);
+    }
+}
+
+/// The same run on the crate's Rust API, replicating `StrutFmu::do_step` (inputs extrapolated
+/// with their rates, restart modes at each communication point), to read the integrator's
+/// statistics. With `reuse`, the FSAL derivative of the previous step is reused as in the FMU
+/// (`Integrator::advance_reusing`); without, it is evaluated again at every step
+/// (`Integrator::advance`). Returns `strut.force` after every step and the statistics.
+fn run_replica(sc: &Scenario, tolerance: f64, reuse: bool) -> (Vec<f64>, Statistics) {
+    let mut params = Params::default();
+    if sc.kind == Kind::Bumps {
+        assert!(params.set_integer(vr::INITIAL_CONDITION, INITIAL_STATIC));
+        assert!(params.set_real(vr::LIFT_FRACTION, 0.0));
+    }
+    params.validate().expect("valid parameters");
+    let strut = Strut::new(&params);
+    let lift = params.lift_fraction;
+    let mut x = initial_state(&strut, lift, &Inputs::default()).expect("initial state");
+    let mut integrator = Integrator::<N_STATES, N_EVENTS>::new();
+    let rtol = tolerance * LOCAL_ERROR_FRACTION;
+    let mut t = 0.0;
+    let mut forces = Vec::with_capacity(sc.steps);
+    for _ in 0..sc.steps {
+        let (z, r) = if sc.kind == Kind::Bumps {
+            road(t)
+        } else {
+            (0.0, 0.0)
+        };
+        let at_t0 = Inputs {
+            road_height: z,
+            road_rate: r,
+            ..Inputs::default()
+        };
+        let slope = Inputs {
+            road_height: r,
+            ..Inputs::default()
+        };
+        let sys = StrutSystem::new(
+            &strut,
+            lift,
+            InputTrack {
+                t0: t,
+                at_t0,
+                slope,
+                curvature: Inputs::default(),
+            },
+        );
+        let tol = Tolerances {
+            relative: rtol,
+            absolute: sys.absolute_tolerances(rtol),
+            max_step: f64::INFINITY,
+        };
+        let mut modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, t, &x);
+        let t_end = t + H;
+        let key = |t: f64| {
+            let i = sys.inputs.at(t);
+            [
+                i.road_height.to_bits(),
+                i.road_rate.to_bits(),
+                i.attachment_position.to_bits(),
+                i.attachment_velocity.to_bits(),
+                lift.to_bits(),
+                0,
+                0,
+                0,
+            ]
+        };
+        let (k0, k1) = (key(t), key(t_end));
+        let on_event = &mut |_| {};
+        if reuse {
+            integrator.advance_reusing(
+                &sys, &tol, &mut t, &mut x, &mut modes, t_end, on_event, &k0, &k1,
+            )
+        } else {
+            integrator.advance(&sys, &tol, &mut t, &mut x, &mut modes, t_end, on_event)
+        }
+        .expect("replica step");
+        let out_modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, t, &x);
+        forces.push(sys.outputs(t, &x, out_modes).strut_force);
+        debug_assert!(x[Y_L] - x[Y_U] < 1.0);
+    }
+    (forces, integrator.statistics())
+}
+
+/// The cdylib built with this bench (next to its executable in `deps/`), else the one that
+/// `cargo build` left in the profile directory.
+fn fresh_library() -> std::path::PathBuf {
+    let exe = std::env::current_exe().expect("bench executable path");
+    let beside = exe.with_file_name("liboleostrut.so");
+    if beside.exists() {
+        beside
+    } else {
+        library_path("oleostrut")
+    }
+}
+
+fn median(v: &mut [Duration]) -> Duration {
+    v.sort();
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2
+    }
+}
+
+/// Max |a − b| / max |b|.
+fn relative_deviation(a: &[f64], reference: &[f64]) -> f64 {
+    let peak = reference.iter().fold(0.0f64, |m, f| m.max(f.abs()));
+    let dev = a
+        .iter()
+        .zip(reference)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    dev / peak
+}
+
+struct Row {
+    scenario: &'static str,
+    tolerance: String,
+    reps: usize,
+    median: Duration,
+    min: Duration,
+    ns_per_step: f64,
+    ns_per_step_min: f64,
+    rt_factor: f64,
+    rt_factor_min: f64,
+    accuracy: f64,
+    stats: Statistics,
+    replica_matches: bool,
+}
+
+fn main() {
+    let budget = std::env::var("OLEOSTRUT_BENCH_SECONDS")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+        .unwrap_or(1.5);
+    // `cargo bench --bench fmu -- landing`: only the runs whose name contains an argument
+    // (cargo passes `--bench` itself, which is skipped).
+    let filters: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    let path = fresh_library();
+    // SAFETY: loading the library runs its initialisers; it has none beyond Rust's.
+    let lib = unsafe { Fmi2Binding::new(&path) }.expect("load the FMU binary");
+    println!(
+        "OleoStrut FMU through its C API ({}), 1 ms communication steps, {} core(s) available",
+        path.display(),
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
+
+    let tolerances: [(Option<f64>, &str); 4] = [
+        (None, "default 1e-6"),
+        (Some(1e-7), "1e-7"),
+        (Some(1e-8), "1e-8"),
+        (Some(REFERENCE_TOLERANCE), "1e-10 (ref)"),
+    ];
+    let mut rows = Vec::new();
+    let mut forces = Vec::new();
+    for sc in SCENARIOS
+        .iter()
+        .filter(|sc| filters.is_empty() || filters.iter().any(|f| sc.name.contains(f.as_str())))
+    {
+        let mut reference = Vec::new();
+        run_c_api(&lib, sc, Some(REFERENCE_TOLERANCE), &mut reference);
+        for &(tol, label) in &tolerances {
+            // Warm-up (page faults, caches, branch predictors), then timed repetitions.
+            run_c_api(&lib, sc, tol, &mut forces);
+            let mut times = Vec::new();
+            let start = Instant::now();
+            while times.len() < 5
+                || (start.elapsed().as_secs_f64() < budget && times.len() < 10_000)
+            {
+                let t0 = Instant::now();
+                run_c_api(&lib, sc, tol, &mut forces);
+                times.push(t0.elapsed());
+                std::hint::black_box(&forces);
+            }
+            let reps = times.len();
+            let min = *times.iter().min().unwrap();
+            let med = median(&mut times);
+            let rtol = tol.unwrap_or(DEFAULT_TOLERANCE);
+            let (replica, stats) = run_replica(sc, rtol, true);
+            let (recomputed, _) = run_replica(sc, rtol, false);
+            let same = |a: &[f64]| {
+                a.len() == forces.len()
+                    && a.iter()
+                        .zip(&forces)
+                        .all(|(x, y)| x.to_bits() == y.to_bits())
+            };
+            let replica_matches = same(&replica) && same(&recomputed);
+            rows.push(Row {
+                scenario: sc.name,
+                tolerance: label.to_string(),
+                reps,
+                median: med,
+                min,
+                ns_per_step: med.as_nanos() as f64 / sc.steps as f64,
+                ns_per_step_min: min.as_nanos() as f64 / sc.steps as f64,
+                rt_factor: sc.simulated_time() / med.as_secs_f64(),
+                rt_factor_min: sc.simulated_time() / min.as_secs_f64(),
+                accuracy: relative_deviation(&forces, &reference),
+                stats,
+                replica_matches,
+            });
+        }
+    }
+
+    println!();
+    println!(
+        "{:<14} {:<13} {:>5} {:>10} {:>10} {:>8} {:>8} {:>8} {:>8} {:>10} {:>7} {:>5} {:>6} {:>6} {:>7}",
+        "run",
+        "tolerance",
+        "reps",
+        "median ms",
+        "min ms",
+        "ns/step",
+        "(min)",
+        "RT x",
+        "(min)",
+        "|dF|/Fpk",
+        "steps",
+        "rej",
+        "evals",
+        "events",
+        "replica"
+    );
+    for r in &rows {
+        println!(
+            "{:<14} {:<13} {:>5} {:>10.4} {:>10.4} {:>8.0} {:>8.0} {:>8.0} {:>8.0} {:>10.2e} {:>7} {:>5} {:>6} {:>6} {:>7}",
+            r.scenario,
+            r.tolerance,
+            r.reps,
+            r.median.as_secs_f64() * 1e3,
+            r.min.as_secs_f64() * 1e3,
+            r.ns_per_step,
+            r.ns_per_step_min,
+            r.rt_factor,
+            r.rt_factor_min,
+            r.accuracy,
+            r.stats.steps,
+            r.stats.rejected,
+            r.stats.evaluations,
+            r.stats.events,
+            if r.replica_matches { "bitwise" } else { "DIFFERS" }
+        );
+    }
+    println!();
+    println!(
+        "Wall time: fmi2Instantiate .. fmi2FreeInstance, median (and min) of the repetitions; \
+         RT x = simulated time / median (min) wall time. On a shared machine the min is the \
+         steadier figure."
+    );
+    println!(
+        "|dF|/Fpk: max |strut.force - reference| / max |reference| at the 1 ms points, \
+         reference = the same FMU at tolerance 1e-10."
+    );
+    println!(
+        "Statistics from a replica of fmi2DoStep on the Rust API (\"bitwise\": its forces equal \
+         the C API's bit for bit, with and without reusing the FSAL derivative)."
+    );
+    println!(
+        "Targets (issue 2): >= 1000x real time at the default tolerance, |dF|/Fpk <= 3e-5 \
+         (CVODE: 2.5 ms for the landing, ~600x); aim: landing <= 0.5 ms."
+    );
+}
