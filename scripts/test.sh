@@ -23,6 +23,8 @@ if [ "$built" = yes ]; then
     "$VENV/bin/python" -m pytest tests/python -q || failed+=("pytest")
     say "pytest studies/tests"
     "$VENV/bin/python" -m pytest studies/tests -q || failed+=("pytest studies")
+    say "co-simulation: scripts/cosim.sh --test"
+    bash scripts/cosim.sh --test || failed+=("cosim")
 else
     say "pytest skipped: the FMU did not build"
 fi

@@ -18,5 +18,7 @@ pub use generated::{GUID, MODEL_DESCRIPTION_XML};
 /// The generic FMI 2.0 export layer (workspace crate `fmi2-export`).
 pub use fmi2_export as fmi2;
 
-// The FMU's C API: every fmi2* Co-Simulation function, for the strut model.
+// The FMU's C API: every fmi2* Co-Simulation function, for the strut model. Without the
+// `export` feature the crate is a plain library, for a binary that exports a variant.
+#[cfg(feature = "export")]
 fmi2_export::export_fmi2!(strut::fmu::StrutFmu);

@@ -180,11 +180,15 @@ fn check_real(v: &Variable, x: f64) -> Result<(), String> {
         return Err(format!("{} = {x} is not a finite number", v.name));
     }
     if let Kind::Real { min, max, unit, .. } = v.kind {
+        // "gas.polytropic_exponent = 0.9 is below ...", not "= 0.9 1 is below ...".
+        // A &str, so that the common, valid call allocates nothing.
+        let space = if matches!(unit, "" | "1") { "" } else { " " };
+        let unit = if space.is_empty() { "" } else { unit };
         if let Some(m) = min.filter(|&m| x < m) {
-            return Err(format!("{} = {x} {unit} is below its minimum {m}", v.name));
+            return Err(format!("{} = {x}{space}{unit} is below its minimum {m}", v.name));
         }
         if let Some(m) = max.filter(|&m| x > m) {
-            return Err(format!("{} = {x} {unit} is above its maximum {m}", v.name));
+            return Err(format!("{} = {x}{space}{unit} is above its maximum {m}", v.name));
         }
     }
     Ok(())
@@ -419,7 +423,8 @@ macro_rules! getter {
                 let out = slice_mut(values, n, "value")?;
                 for (&r, slot) in refs.iter().zip(out.iter_mut()) {
                     let v = inst.variable(r, $base)?;
-                    *slot = $convert(inst.model.$get(r).map_err(|e| format!("{}: {e}", v.name))?);
+                    let x = inst.model.$get(r).map_err(|e| format!("{}: {e}", v.name))?;
+                    *slot = $convert(x).map_err(|e: String| format!("{}: {e}", v.name))?;
                 }
                 Ok(OK)
             })
@@ -427,13 +432,19 @@ macro_rules! getter {
     };
 }
 
+// A NaN or infinite Real is never handed out as a result (it would be a silent wrong number):
+// the call fails with a message instead.
 getter!(
     get_real,
     "fmi2GetReal",
     fmi2Real,
     BaseType::Real,
     get_real,
-    |x| x
+    |x: f64| if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("the value is {x}, not a finite number"))
+    }
 );
 getter!(
     get_integer,
@@ -441,7 +452,7 @@ getter!(
     fmi2Integer,
     BaseType::Integer,
     get_integer,
-    |x| x
+    Ok::<_, String>
 );
 getter!(
     get_boolean,
@@ -449,7 +460,7 @@ getter!(
     fmi2Boolean,
     BaseType::Boolean,
     get_boolean,
-    |x: bool| x as fmi2Boolean
+    |x: bool| Ok::<_, String>(x as fmi2Boolean)
 );
 
 /// # Safety
@@ -759,7 +770,14 @@ pub unsafe fn get_real_output_derivatives<M: FmuModel + Clone>(
                         v.name
                     ));
                 }
-                *slot = inst.model.output_derivative(r, k)?;
+                let d = inst.model.output_derivative(r, k)?;
+                if !d.is_finite() {
+                    return Err(format!(
+                        "the derivative of {} is {d}, not a finite number",
+                        v.name
+                    ));
+                }
+                *slot = d;
             }
             Ok(OK)
         },
@@ -790,6 +808,13 @@ pub unsafe fn do_step<M: FmuModel + Clone>(
         if !current.is_finite() || !same_time(current, t) {
             return Err(format!(
                 "currentCommunicationPoint {current} does not match the FMU time {t}"
+            ));
+        }
+        // A step that cannot advance the time (h below the resolution of t) would report
+        // success without doing anything.
+        if t + h <= t {
+            return Err(format!(
+                "communicationStepSize {h:e} is below the resolution of the time {t}"
             ));
         }
         match inst.model.do_step(h, &inst.logger) {

@@ -1,5 +1,6 @@
 //! `documentation/index.html`: one self-contained page (inline CSS, no scripts, no external
-//! resources). The prose lives in `fmu/doc/*.html`; every table that describes the interface
+//! resources). The prose of each model lives in HTML files ([`Prose`]: `fmu/doc/*.html` for
+//! OleoStrut, `airframe/doc/*.html` for Airframe); every table that describes the interface
 //! (variables, units, enumerations, capabilities, log categories, default experiment) is
 //! generated here from the same variable table as modelDescription.xml.
 
@@ -8,11 +9,21 @@ use std::fmt::Write;
 use model_description::{Causality, Initial, Kind, ModelInfo, Variability, Variable};
 
 const STYLE: &str = include_str!("../doc/style.css");
-const OVERVIEW: &str = include_str!("../doc/overview.html");
-const MODEL: &str = include_str!("../doc/model.html");
-const DEPARTURES: &str = include_str!("../doc/departures.html");
-const USAGE: &str = include_str!("../doc/usage.html");
-const FMI: &str = include_str!("../doc/fmi.html");
+
+/// A model's hand-written sections, in page order. Section 1 (`id="overview"`), 2 (`model`),
+/// 4 (`departures`) and 5 (`usage`) start with their own `<h2>`; `fmi` continues section 6
+/// after the generated capability table (6.2, 6.3, ...).
+pub struct Prose {
+    pub overview: &'static str,
+    pub model: &'static str,
+    /// A sentence (with a trailing space) on what the defaults describe, or empty.
+    pub defaults_note: &'static str,
+    /// Title of section 4 in the table of contents.
+    pub departures_title: &'static str,
+    pub departures: &'static str,
+    pub usage: &'static str,
+    pub fmi: &'static str,
+}
 
 /// Escapes text for HTML element content and attribute values.
 pub fn escape(text: &str) -> String {
@@ -294,7 +305,7 @@ fn log_categories(out: &mut String, info: &ModelInfo) {
 }
 
 /// The complete page.
-pub fn index_html(info: &ModelInfo, vars: &[Variable], guid: &str) -> String {
+pub fn index_html(info: &ModelInfo, vars: &[Variable], guid: &str, prose: &Prose) -> String {
     let mut out = String::with_capacity(96 * 1024);
     let name = escape(info.model_name);
     let _ = write!(
@@ -313,29 +324,32 @@ pub fn index_html(info: &ModelInfo, vars: &[Variable], guid: &str) -> String {
         escape(info.generation_tool),
         escape(info.license),
     );
-    out.push_str(
+    let _ = write!(
+        out,
         "<nav><ol>\n<li><a href=\"#overview\">What this FMU is</a></li>\n\
          <li><a href=\"#model\">The model in words and equations</a></li>\n\
          <li><a href=\"#variables\">Variables, units and defaults</a></li>\n\
-         <li><a href=\"#departures\">Departures from the paper, numerical choices</a></li>\n\
+         <li><a href=\"#departures\">{}</a></li>\n\
          <li><a href=\"#usage\">Using it from FMPy</a></li>\n\
          <li><a href=\"#fmi\">FMI capabilities, FMU state, errors, logging</a></li>\n</ol></nav>\n",
+        escape(prose.departures_title),
     );
-    out.push_str(OVERVIEW);
-    out.push_str(MODEL);
+    out.push_str(prose.overview);
+    out.push_str(prose.model);
 
     let count = |c: Causality| vars.iter().filter(|v| v.causality == c).count();
     let _ = writeln!(
         out,
         "<h2 id=\"variables\">3. Variables, units and defaults</h2>\n<p>All {} variables of \
          modelDescription.xml ({} parameters, {} inputs, {} outputs, {} calculated parameters), in its \
-         order. Defaults are the double-stage design. Values are in the SI unit; the display unit is \
+         order. {}Values are in the SI unit; the display unit is \
          what tools may show. Names follow <code>variableNamingConvention=\"structured\"</code>.</p>",
         vars.len(),
         count(Causality::Parameter),
         count(Causality::Input),
         count(Causality::Output),
         count(Causality::CalculatedParameter),
+        prose.defaults_note,
     );
     variables_table(&mut out, info, vars);
     out.push_str("<h3 id=\"units\">3.1 Units</h3>\n");
@@ -353,11 +367,11 @@ pub fn index_html(info: &ModelInfo, vars: &[Variable], guid: &str) -> String {
         real(de.tolerance),
     );
 
-    out.push_str(DEPARTURES);
-    out.push_str(USAGE);
+    out.push_str(prose.departures);
+    out.push_str(prose.usage);
     out.push_str("<h2 id=\"fmi\">6. FMI capabilities, FMU state, errors, logging</h2>\n<h3 id=\"capabilities\">6.1 Capability flags</h3>\n<p>Each flag is true only where it is implemented and tested.</p>\n");
     capabilities(&mut out, info);
-    out.push_str(FMI);
+    out.push_str(prose.fmi);
     out.push_str("<h3 id=\"logging\">6.4 Log categories</h3>\n");
     log_categories(&mut out, info);
     let _ = write!(
@@ -371,7 +385,12 @@ pub fn index_html(info: &ModelInfo, vars: &[Variable], guid: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use oleostrut::strut::variables::{MODEL_INFO, VARIABLES};
+    use crate::models::{Model, AIRFRAME, MODELS, OLEOSTRUT};
+
+    fn page(m: &Model) -> (String, String) {
+        let guid = model_description::xml::guid(m.info, m.variables).unwrap();
+        (index_html(m.info, m.variables, &guid, m.prose), guid)
+    }
 
     #[test]
     fn escaping() {
@@ -383,30 +402,53 @@ mod tests {
 
     #[test]
     fn page_lists_every_variable_and_is_self_contained() {
-        let html = index_html(&MODEL_INFO, VARIABLES, oleostrut::GUID);
-        for v in VARIABLES {
-            assert!(
-                html.contains(&format!("<td>{}</td>", escape(v.name))),
-                "{}",
-                v.name
-            );
-            assert!(html.contains(&escape(v.description)), "{}", v.name);
+        for m in MODELS {
+            let (html, guid) = page(m);
+            for v in m.variables {
+                assert!(
+                    html.contains(&format!("<td>{}</td>", escape(v.name))),
+                    "{}: {}",
+                    m.key,
+                    v.name
+                );
+                assert!(html.contains(&escape(v.description)), "{}", v.name);
+            }
+            for u in m.info.units {
+                assert!(
+                    html.contains(&format!("<code>{}</code>", escape(u.name))),
+                    "{}",
+                    u.name
+                );
+            }
+            assert!(html.contains(&guid));
+            for id in [
+                "overview",
+                "model",
+                "variables",
+                "departures",
+                "usage",
+                "fmi",
+                "state",
+                "errors",
+            ] {
+                assert!(
+                    html.contains(&format!("id=\"{id}\"")),
+                    "{}: section {id}",
+                    m.key
+                );
+            }
+            // No external resources.
+            for needle in ["http://", "https://", "<script", "<link", "src=", "@import"] {
+                assert!(!html.contains(needle), "{}: {needle}", m.key);
+            }
+            assert_eq!(html, page(m).0);
         }
-        for u in MODEL_INFO.units {
-            assert!(
-                html.contains(&format!("<code>{}</code>", escape(u.name))),
-                "{}",
-                u.name
-            );
-        }
-        assert!(html.contains("0.005026548245743669"));
-        assert!(html.contains("1 (standalone)"));
-        assert!(html.contains(oleostrut::GUID));
-        assert!(html.contains("Lee, Lee &amp; Kim"));
-        // No external resources.
-        for needle in ["http://", "https://", "<script", "<link", "src=", "@import"] {
-            assert!(!html.contains(needle), "{needle}");
-        }
-        assert_eq!(html, index_html(&MODEL_INFO, VARIABLES, oleostrut::GUID));
+        let (strut, _) = page(&OLEOSTRUT);
+        assert!(strut.contains("0.005026548245743669"));
+        assert!(strut.contains("1 (standalone)"));
+        assert!(strut.contains("Lee, Lee &amp; Kim"));
+        let (airframe, _) = page(&AIRFRAME);
+        assert!(airframe.contains("small-angle"));
+        assert!(airframe.contains("<td>gear[2].force</td>"));
     }
 }

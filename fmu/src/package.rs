@@ -1,12 +1,13 @@
-//! What goes into `OleoStrut.fmu`, and writing it.
+//! What goes into an FMU (`OleoStrut.fmu`, `Airframe.fmu`), and writing it.
 
 use std::fs;
 use std::path::Path;
 
-use oleostrut::strut::variables::{MODEL_INFO, VARIABLES};
+use model_description::xml::Generated;
 
 use crate::archive::{zip_bytes, Entry};
 use crate::documentation;
+use crate::models::Model;
 
 /// FMI 2.0 platform folder and shared-library suffix of the host the packager was built for.
 pub const PLATFORM: (&str, &str) = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
@@ -21,77 +22,90 @@ pub const PLATFORM: (&str, &str) = if cfg!(all(target_os = "linux", target_point
     ("win32", "dll")
 };
 
-/// File name of the library cargo builds for the `oleostrut` cdylib on this host.
-pub fn cargo_library_name() -> String {
+/// File name of the library cargo builds for a model's cdylib on this host.
+pub fn cargo_library_name(model: &Model) -> String {
     match PLATFORM.1 {
-        "dll" => "oleostrut.dll".to_owned(),
-        suffix => format!("liboleostrut.{suffix}"),
+        "dll" => format!("{}.dll", model.crate_name),
+        suffix => format!("lib{}.{suffix}", model.crate_name),
     }
 }
 
+/// The model description and GUID of a model's variable table: the same deterministic
+/// function of the same table as in the model's `build.rs`, so the same text and GUID that the
+/// library embeds.
+pub fn model_description(model: &Model) -> Result<Generated, String> {
+    let generated = model_description::xml::generate(model.info, model.variables).map_err(|e| {
+        format!(
+            "{}: the FMI variable table is inconsistent: {e}",
+            model.table
+        )
+    })?;
+    // The text parses back, carries the GUID and names the binary.
+    let md = model_description::xml::parse(&generated.xml)?;
+    let identifier = md
+        .co_simulation
+        .as_ref()
+        .map(|cs| cs.model_identifier.as_str());
+    if md.guid != generated.guid || identifier != Some(model.info.model_identifier) {
+        return Err(format!(
+            "the generated modelDescription.xml of {} does not carry its GUID and modelIdentifier",
+            model.table
+        ));
+    }
+    Ok(generated)
+}
+
 /// The archive entries: the model description, the binary, the documentation.
-pub fn fmu_entries(library: Vec<u8>) -> Vec<Entry> {
+pub fn fmu_entries(model: &Model, md: &Generated, library: Vec<u8>) -> Vec<Entry> {
     let (platform, suffix) = PLATFORM;
     let binary = format!(
         "binaries/{platform}/{}.{suffix}",
-        MODEL_INFO.model_identifier
+        model.info.model_identifier
     );
-    let html = documentation::index_html(&MODEL_INFO, VARIABLES, oleostrut::GUID);
+    let html = documentation::index_html(model.info, model.variables, &md.guid, model.prose);
     vec![
-        Entry::file("modelDescription.xml", oleostrut::MODEL_DESCRIPTION_XML),
+        Entry::file("modelDescription.xml", md.xml.as_str()),
         Entry::executable(&binary, library),
         Entry::file("documentation/index.html", html),
     ]
 }
 
-/// True if the library contains this build's GUID, i.e. was built from the same variable table
+/// True if the library contains the GUID, i.e. was built from the same variable table
 /// (fmi2Instantiate compares the importer's GUID with it).
-fn library_matches(library: &[u8]) -> bool {
-    let guid = oleostrut::GUID.as_bytes();
+fn library_matches(library: &[u8], guid: &str) -> bool {
+    let guid = guid.as_bytes();
     library.windows(guid.len()).any(|w| w == guid)
 }
 
 pub struct Options<'a> {
+    pub model: &'a Model,
     pub library: &'a Path,
     pub output: &'a Path,
     pub check_guid: bool,
 }
 
-/// The embedded model description parses, carries the embedded GUID and names the binary.
-fn check_model_description() -> Result<(), String> {
-    let md = model_description::xml::parse(oleostrut::MODEL_DESCRIPTION_XML)?;
-    let identifier = md
-        .co_simulation
-        .as_ref()
-        .map(|cs| cs.model_identifier.as_str());
-    if md.guid != oleostrut::GUID || identifier != Some(MODEL_INFO.model_identifier) {
-        return Err(
-            "the embedded modelDescription.xml does not match oleostrut::GUID and \
-                    the variable table; rebuild the workspace"
-                .to_owned(),
-        );
-    }
-    Ok(())
-}
-
-/// Packages the library into the FMU file; returns the archive size.
-pub fn package(opts: &Options) -> Result<usize, String> {
-    check_model_description()?;
+/// Packages the library into the FMU file; returns the archive size and the GUID.
+pub fn package(opts: &Options) -> Result<(usize, String), String> {
+    let model = opts.model;
+    let md = model_description(model)?;
     let library = fs::read(opts.library).map_err(|e| {
         format!(
-            "cannot read the FMU library {}: {e}; build it first with cargo build --release -p oleostrut",
-            opts.library.display()
+            "cannot read the FMU library {}: {e}; build it first with {}",
+            opts.library.display(),
+            model.build
         )
     })?;
-    if opts.check_guid && !library_matches(&library) {
+    if opts.check_guid && !library_matches(&library, &md.guid) {
         return Err(format!(
             "{} does not contain the GUID {} of this model description: it was built from another \
-             version of src/strut/variables.rs; rebuild it with cargo build --release -p oleostrut",
+             version of {}; rebuild it with {}",
             opts.library.display(),
-            oleostrut::GUID
+            md.guid,
+            model.table,
+            model.build
         ));
     }
-    let bytes = zip_bytes(&fmu_entries(library))?;
+    let bytes = zip_bytes(&fmu_entries(model, &md, library))?;
     if let Some(dir) = opts.output.parent().filter(|d| !d.as_os_str().is_empty()) {
         fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
@@ -105,12 +119,13 @@ pub fn package(opts: &Options) -> Result<usize, String> {
             opts.output.display()
         )
     })?;
-    Ok(bytes.len())
+    Ok((bytes.len(), md.guid))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::models::{AIRFRAME, MODELS, OLEOSTRUT};
     use std::io::{Cursor, Read};
     use std::path::PathBuf;
 
@@ -130,10 +145,14 @@ mod tests {
         }
     }
 
-    fn fake_library(dir: &Path) -> PathBuf {
-        let path = dir.join(cargo_library_name());
+    fn guid(model: &Model) -> String {
+        model_description(model).unwrap().guid
+    }
+
+    fn fake_library(dir: &Path, model: &Model) -> PathBuf {
+        let path = dir.join(cargo_library_name(model));
         let mut bytes = b"\x7fELF fake library ".to_vec();
-        bytes.extend_from_slice(oleostrut::GUID.as_bytes());
+        bytes.extend_from_slice(guid(model).as_bytes());
         bytes.extend((0..4096u32).map(|i| (i * 7 % 251) as u8));
         fs::write(&path, bytes).unwrap();
         path
@@ -141,54 +160,72 @@ mod tests {
 
     #[test]
     fn two_builds_are_byte_identical() {
-        let dir = TempDir::new("repro");
-        let library = fake_library(&dir.0);
-        let first = dir.0.join("a/OleoStrut.fmu");
-        let second = dir.0.join("b/OleoStrut.fmu");
-        for output in [&first, &second] {
-            package(&Options {
-                library: &library,
-                output,
-                check_guid: true,
-            })
-            .unwrap();
+        for model in MODELS {
+            let dir = TempDir::new(&format!("repro-{}", model.key));
+            let library = fake_library(&dir.0, model);
+            let file = format!("{}.fmu", model.info.model_identifier);
+            let first = dir.0.join("a").join(&file);
+            let second = dir.0.join("b").join(&file);
+            for output in [&first, &second] {
+                package(&Options {
+                    model,
+                    library: &library,
+                    output,
+                    check_guid: true,
+                })
+                .unwrap();
+            }
+            let (a, b) = (fs::read(&first).unwrap(), fs::read(&second).unwrap());
+            assert_eq!(a, b, "two packagings differ");
+
+            let mut archive = zip::ZipArchive::new(Cursor::new(&a)).unwrap();
+            let names: Vec<String> = archive
+                .file_names()
+                .map(|n| n.unwrap().into_owned())
+                .collect();
+            let binary = format!(
+                "binaries/{}/{}.{}",
+                PLATFORM.0, model.info.model_identifier, PLATFORM.1
+            );
+            let mut expected = vec![
+                binary.clone(),
+                "documentation/index.html".into(),
+                "modelDescription.xml".into(),
+            ];
+            expected.sort();
+            assert_eq!(names, expected);
+            assert!(names.iter().all(|n| !n.contains('\\')));
+
+            let mut xml = String::new();
+            archive
+                .by_name("modelDescription.xml")
+                .unwrap()
+                .read_to_string(&mut xml)
+                .unwrap();
+            let md = model_description::xml::parse(&xml).unwrap();
+            assert_eq!(md.guid, guid(model));
+            assert_eq!(
+                md.co_simulation.unwrap().model_identifier,
+                model.info.model_identifier
+            );
+
+            let mut lib = Vec::new();
+            archive
+                .by_name(&binary)
+                .unwrap()
+                .read_to_end(&mut lib)
+                .unwrap();
+            assert_eq!(lib, fs::read(&library).unwrap());
         }
-        let (a, b) = (fs::read(&first).unwrap(), fs::read(&second).unwrap());
-        assert_eq!(a, b, "two packagings differ");
+    }
 
-        let mut archive = zip::ZipArchive::new(Cursor::new(&a)).unwrap();
-        let names: Vec<String> = archive
-            .file_names()
-            .map(|n| n.unwrap().into_owned())
-            .collect();
-        let binary = format!("binaries/{}/OleoStrut.{}", PLATFORM.0, PLATFORM.1);
-        let mut expected = vec![
-            binary.clone(),
-            "documentation/index.html".into(),
-            "modelDescription.xml".into(),
-        ];
-        expected.sort();
-        assert_eq!(names, expected);
-        assert!(names.iter().all(|n| !n.contains('\\')));
-
-        let mut xml = String::new();
-        archive
-            .by_name("modelDescription.xml")
-            .unwrap()
-            .read_to_string(&mut xml)
-            .unwrap();
-        assert_eq!(xml, oleostrut::MODEL_DESCRIPTION_XML);
-        let md = model_description::xml::parse(&xml).unwrap();
-        assert_eq!(md.guid, oleostrut::GUID);
-        assert_eq!(md.co_simulation.unwrap().model_identifier, "OleoStrut");
-
-        let mut lib = Vec::new();
-        archive
-            .by_name(&binary)
-            .unwrap()
-            .read_to_end(&mut lib)
-            .unwrap();
-        assert_eq!(lib, fs::read(&library).unwrap());
+    #[test]
+    fn the_models_are_distinct() {
+        assert_ne!(guid(&OLEOSTRUT), guid(&AIRFRAME));
+        assert_eq!(
+            cargo_library_name(&AIRFRAME),
+            format!("libairframe.{}", PLATFORM.1)
+        );
     }
 
     #[test]
@@ -197,6 +234,7 @@ mod tests {
         let output = dir.0.join("x.fmu");
         let missing = dir.0.join("nope.so");
         let err = package(&Options {
+            model: &OLEOSTRUT,
             library: &missing,
             output: &output,
             check_guid: true,
@@ -210,12 +248,25 @@ mod tests {
         let stale = dir.0.join("stale.so");
         fs::write(&stale, b"no guid here").unwrap();
         let err = package(&Options {
+            model: &OLEOSTRUT,
             library: &stale,
             output: &output,
             check_guid: true,
         })
         .unwrap_err();
         assert!(err.contains("GUID"), "{err}");
+        assert!(!output.exists());
+
+        // The library of one model is refused as the binary of the other.
+        let strut = fake_library(&dir.0, &OLEOSTRUT);
+        let err = package(&Options {
+            model: &AIRFRAME,
+            library: &strut,
+            output: &output,
+            check_guid: true,
+        })
+        .unwrap_err();
+        assert!(err.contains("airframe/src/variables.rs"), "{err}");
         assert!(!output.exists());
     }
 }

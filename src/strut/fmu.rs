@@ -2,8 +2,10 @@
 //! input handling and energy bookkeeping, and the model's part of the FMU state.
 
 use std::borrow::Cow;
+use std::marker::PhantomData;
+use std::cell::Cell;
 
-use model_description::{Causality, ModelInfo, Variable};
+use model_description::{BaseType, Causality, ModelInfo, Variable};
 
 use super::dynamics::{InputTrack, Inputs, Outputs, StrutSystem, N_EVENTS, N_STATES, Y_L, Y_U};
 use super::initial::initial_state;
@@ -12,7 +14,7 @@ use super::physics::Strut;
 use super::variables::{self, vr};
 use crate::fmi2::bytes::{ByteReader, ByteWriter};
 use crate::fmi2::{FmuModel, Logger, StepOutcome};
-use crate::solver::{Event, Integrator, SolverError, Tolerances};
+use crate::solver::{Event, HybridSystem, Integrator, OutOfDomain, SolverError, Tolerances};
 
 /// Relative tolerance when the master does not define one (MODEL.md §12 DefaultExperiment).
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
@@ -23,6 +25,47 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 /// results agree across communication step sizes (measured: 1.1e-4 of F_peak between
 /// h = 1e-2 and 1e-4 with the fraction 1, 4e-6 with 0.3, at 10 % more run time).
 const LOCAL_ERROR_FRACTION: f64 = 0.3;
+
+/// Smallest relative tolerance accepted by fmi2SetupExperiment: below it the error test scales
+/// round-off to overflow (1e-300 gave a "non-finite state" discard at t = 0).
+pub const MIN_TOLERANCE: f64 = 1e-15;
+
+/// Work limit of one fmi2DoStep, in right-hand-side evaluations (about 0.1 s on one core; the
+/// default landing needs about 15 000 per simulated second). An explicit integrator needs steps
+/// of the stiffest time constant, so without a limit a huge communication step (h = 1e6 s) or
+/// extreme but valid parameters (stop.stiffness 1e15 N/m on a 1 g wheel) would hang the master.
+/// Past the limit the step ends with fmi2Discard at the last accepted point.
+pub const MAX_EVALUATIONS_PER_STEP: u64 = 2_000_000;
+
+/// The system with a work budget: once it is spent, every evaluation reports
+/// [`OutOfDomain`], so the integrator stops at its last accepted point.
+struct Budgeted<'a, 's> {
+    sys: &'a StrutSystem<'s>,
+    left: Cell<u64>,
+}
+
+impl HybridSystem<N_STATES, N_EVENTS> for Budgeted<'_, '_> {
+    #[inline]
+    fn derivative(
+        &self,
+        t: f64,
+        x: &[f64; N_STATES],
+        modes: u32,
+        dx: &mut [f64; N_STATES],
+    ) -> Result<(), OutOfDomain> {
+        let left = self.left.get();
+        if left == 0 {
+            return Err(OutOfDomain);
+        }
+        self.left.set(left - 1);
+        self.sys.derivative(t, x, modes, dx)
+    }
+
+    #[inline]
+    fn switching(&self, t: f64, x: &[f64; N_STATES], g: &mut [f64; N_EVENTS]) {
+        self.sys.switching(t, x, g)
+    }
+}
 
 /// Version of this model's part of the FMU state; bump it when the layout changes.
 const PAYLOAD_VERSION: u16 = 1;
@@ -53,9 +96,27 @@ fn inputs_to(i: &Inputs) -> [f64; 4] {
     ]
 }
 
+/// The variable table and GUID an OleoStrut binary is exported with. The standard interface is
+/// MODEL.md §12; a variant (for an importer with a limitation) changes only the declarations.
+pub trait Interface: Clone + Copy + Send + 'static {
+    const INFO: &'static ModelInfo;
+    const VARIABLES: &'static [Variable];
+    const GUID: &'static str;
+}
+
+/// The interface of MODEL.md §12: `OleoStrut.fmu`.
+#[derive(Debug, Clone, Copy)]
+pub struct Standard;
+
+impl Interface for Standard {
+    const INFO: &'static ModelInfo = &variables::MODEL_INFO;
+    const VARIABLES: &'static [Variable] = variables::VARIABLES;
+    const GUID: &'static str = crate::GUID;
+}
+
 /// The state of one OleoStrut instance.
 #[derive(Clone)]
-pub struct StrutFmu {
+pub struct StrutFmu<I: Interface = Standard> {
     params: Params,
     tolerance: f64,
     start_time: f64,
@@ -64,7 +125,7 @@ pub struct StrutFmu {
     strut: Option<Strut>,
     x: [f64; N_STATES],
     integrator: Integrator<N_STATES, N_EVENTS>,
-    /// Input values as last set by the master.
+    /// Input values: as last set by the master, or extrapolated to the end of the last step.
     inputs: [f64; 4],
     /// fmi2SetRealInputDerivatives values for the next step only.
     input_slopes: [Option<f64>; 4],
@@ -73,11 +134,13 @@ pub struct StrutFmu {
     held: [f64; 4],
     /// Mechanical energy at the start.
     initial_energy: f64,
-    /// Work done on the model by input jumps at communication points (road, attachment).
+    /// Work done on the model by input jumps at communication points (road; attachment, or
+    /// a change of the tunable lift fraction: the airframe's share).
     jump_work: [f64; 2],
+    interface: PhantomData<I>,
 }
 
-impl StrutFmu {
+impl<I: Interface> StrutFmu<I> {
     /// The strut of the run, or (in Initialization Mode) one built from the current parameters.
     fn strut(&self) -> Result<Cow<'_, Strut>, String> {
         match &self.strut {
@@ -128,29 +191,34 @@ impl StrutFmu {
         }
     }
 
-    fn outputs(&self) -> Result<(Outputs, f64), String> {
+    fn outputs(&self) -> Result<Outputs, String> {
         let strut = self.strut()?;
         let x = self.current_state(&strut)?;
         let sys = self.system(&strut, self.inputs);
         let modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, self.time, &x);
-        let balance = if self.strut.is_some() {
-            // With the held inputs, so that a jump the master just applied is not yet counted.
-            let held = self.system(&strut, self.held);
-            held.mechanical_energy(self.time, &x) - self.initial_energy
-                + StrutSystem::dissipated_minus_work(&x)
-                - self.jump_work[0]
-                - self.jump_work[1]
-        } else {
-            0.0
+        Ok(sys.outputs(self.time, &x, modes))
+    }
+
+    /// The residual of the energy balance (MODEL.md §7), with the held inputs, so that a jump
+    /// the master just applied is not yet counted. Zero before initialization.
+    fn energy_balance(&self) -> f64 {
+        let Some(strut) = &self.strut else {
+            return 0.0;
         };
-        Ok((sys.outputs(self.time, &x, modes), balance))
+        self.system(strut, self.held).mechanical_energy(self.time, &self.x) - self.initial_energy
+            + StrutSystem::dissipated_minus_work(&self.x)
+            - self.jump_work[0]
+            - self.jump_work[1]
     }
 
     fn real_output(&self, vr: u32) -> Result<f64, String> {
         if let Some(v) = self.calculated_parameter(vr)? {
             return Ok(v);
         }
-        let (o, balance) = self.outputs()?;
+        if vr == vr::ENERGY_BALANCE_ERROR {
+            return Ok(self.energy_balance());
+        }
+        let o = self.outputs()?;
         Ok(match vr {
             vr::STRUT_FORCE => o.strut_force,
             vr::STROKE => o.stroke,
@@ -171,9 +239,27 @@ impl StrutFmu {
             vr::ENERGY_HYDRAULIC => o.energy_hydraulic,
             vr::ENERGY_FRICTION => o.energy_friction,
             vr::ENERGY_ROAD_WORK => o.energy_road_work + self.jump_work[0],
-            vr::ENERGY_BALANCE_ERROR => balance,
             _ => return Err(format!("value reference {vr} is not a Real output")),
         })
+    }
+
+    /// The stroke at the current state and inputs (NaN if it cannot be computed).
+    fn stroke(&self) -> f64 {
+        self.real_output(vr::STROKE).unwrap_or(f64::NAN)
+    }
+
+    /// Every Real output is finite at the current state (otherwise names the first that is not).
+    fn check_outputs_finite(&self) -> Result<(), String> {
+        for v in variables::VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Output && v.base_type() == BaseType::Real)
+        {
+            let x = self.real_output(v.value_reference)?;
+            if !x.is_finite() {
+                return Err(format!("{} = {x}", v.name));
+            }
+        }
+        Ok(())
     }
 
     fn calculated_parameter(&self, vr: u32) -> Result<Option<f64>, String> {
@@ -192,18 +278,33 @@ impl StrutFmu {
     }
 
     /// Books the work of the jump between the held inputs and the master's new ones.
-    fn book_input_jump(&mut self, strut: &Strut) {
+    ///
+    /// A jump whose energy is not finite (an attachment position that crushes the gas volume,
+    /// a road height of 1e184 m) is refused and nothing is booked, so that the state stays
+    /// finite and serializable.
+    fn book_input_jump(&mut self, strut: &Strut) -> Result<(), String> {
         if self.held == self.inputs {
-            return;
+            return Ok(());
         }
         let mut road_only = self.held;
         road_only[0] = self.inputs[0];
         road_only[1] = self.inputs[1];
         let energy = |v: [f64; 4]| self.system(strut, v).mechanical_energy(self.time, &self.x);
         let (e_held, e_road, e_new) = (energy(self.held), energy(road_only), energy(self.inputs));
-        self.jump_work[0] += e_road - e_held;
-        self.jump_work[1] += e_new - e_road;
+        let road = self.jump_work[0] + (e_road - e_held);
+        let attachment = self.jump_work[1] + (e_new - e_road);
+        if !(road.is_finite() && attachment.is_finite()) {
+            return Err(format!(
+                "the input change at t = {} s (road.height {} m, road.rate {} m/s, \
+                 attachment.position {} m, attachment.velocity {} m/s) has no finite energy: the \
+                 inputs put the strut outside its domain (the gas volume collapses) or are too \
+                 large; state kept at the last successful time",
+                self.time, self.inputs[0], self.inputs[1], self.inputs[2], self.inputs[3]
+            ));
+        }
+        self.jump_work = [road, attachment];
         self.held = self.inputs;
+        Ok(())
     }
 }
 
@@ -224,10 +325,10 @@ fn describe(event: &Event) -> (&'static str, bool) {
     }
 }
 
-impl FmuModel for StrutFmu {
-    const INFO: &'static ModelInfo = &variables::MODEL_INFO;
-    const VARIABLES: &'static [Variable] = variables::VARIABLES;
-    const GUID: &'static str = crate::GUID;
+impl<I: Interface> FmuModel for StrutFmu<I> {
+    const INFO: &'static ModelInfo = I::INFO;
+    const VARIABLES: &'static [Variable] = I::VARIABLES;
+    const GUID: &'static str = I::GUID;
 
     fn new() -> Self {
         let mut inputs = [0.0; 4];
@@ -251,10 +352,17 @@ impl FmuModel for StrutFmu {
             held: inputs,
             initial_energy: 0.0,
             jump_work: [0.0; 2],
+            interface: PhantomData,
         }
     }
 
     fn setup_experiment(&mut self, tolerance: Option<f64>, start_time: f64) -> Result<(), String> {
+        if let Some(t) = tolerance.filter(|&t| t < MIN_TOLERANCE) {
+            return Err(format!(
+                "tolerance {t:e} is below {MIN_TOLERANCE:e}, the smallest a double-precision \
+                 integration can honour"
+            ));
+        }
         self.tolerance = tolerance.unwrap_or(DEFAULT_TOLERANCE);
         self.start_time = start_time;
         self.time = start_time;
@@ -272,6 +380,13 @@ impl FmuModel for StrutFmu {
             .mechanical_energy(self.time, &self.x);
         self.jump_work = [0.0; 2];
         self.integrator = Integrator::new();
+        self.strut = Some(strut);
+        // Valid bounds do not exclude values too extreme to compute with (orifice.length =
+        // 1e308 m overflows the laminar loss): refuse rather than hand out NaN.
+        self.check_outputs_finite().map_err(|e| {
+            format!("the parameters give a non-finite initial state ({e}): a parameter value is too extreme")
+        })?;
+        let strut = self.strut.as_ref().expect("set above");
         log.event(&format!(
             "initialized at t = {}: stroke {:.6} m, break-over stroke {} m, static stroke {:.6} m",
             self.time,
@@ -279,7 +394,6 @@ impl FmuModel for StrutFmu {
             strut.breakover_stroke(),
             strut.static_stroke()
         ));
-        self.strut = Some(strut);
         Ok(())
     }
 
@@ -291,7 +405,19 @@ impl FmuModel for StrutFmu {
         let Some(strut) = self.strut.clone() else {
             return StepOutcome::Discard("the model is not initialized".into());
         };
-        self.book_input_jump(&strut);
+        // The inputs are extrapolated over the step and kept at their end values: a finite but
+        // huge value (attachment.velocity = -1.8e308) must not overflow into the state.
+        let t_end = self.time + h;
+        let at_end = inputs_to(&self.track(self.inputs).at(t_end));
+        if at_end.iter().any(|x| !x.is_finite()) {
+            return StepOutcome::Discard(format!(
+                "the inputs extrapolated to t = {t_end} s are not finite ({at_end:?}): inputs \
+                 or their derivatives too large; state kept at the last successful time"
+            ));
+        }
+        if let Err(reason) = self.book_input_jump(&strut) {
+            return StepOutcome::Discard(reason);
+        }
         let sys = self.system(&strut, self.inputs);
         let tolerances = Tolerances {
             relative: self.tolerance * LOCAL_ERROR_FRACTION,
@@ -310,29 +436,73 @@ impl FmuModel for StrutFmu {
                 log.event(&format!("t = {:.9} s: {what}", e.time));
             }
         };
-        let t_end = self.time + h;
-        let result = self.integrator.advance(
-            &sys,
+        let budgeted = Budgeted {
+            sys: &sys,
+            left: Cell::new(MAX_EVALUATIONS_PER_STEP),
+        };
+        // Identity of the right-hand side at a time, so that the integrator can reuse the
+        // derivative it ended the previous step with instead of evaluating it again (results
+        // are bitwise the same; one evaluation in about eight less). It is fixed by the inputs
+        // at that time and the tunable lift fraction: the other parameters cannot change while
+        // this integrator lives (a new one is made at initialization, reset and restore).
+        let rhs_key = |t: f64| {
+            let i = sys.inputs.at(t);
+            [
+                i.road_height.to_bits(),
+                i.road_rate.to_bits(),
+                i.attachment_position.to_bits(),
+                i.attachment_velocity.to_bits(),
+                sys.lift_fraction.to_bits(),
+                0,
+                0,
+                0,
+            ]
+        };
+        let result = self.integrator.advance_reusing(
+            &budgeted,
             &tolerances,
             &mut t,
             &mut self.x,
             &mut modes,
             t_end,
             &mut on_event,
+            &rhs_key(self.time),
+            &rhs_key(t_end),
         );
+        // The inputs now hold their extrapolated values at the time reached, so that outputs
+        // read before the master sets new inputs belong to the integrated state (a master that
+        // reads first and transfers afterwards, as some Jacobi masters do, sees no spurious
+        // stroke of v_A h), and an unchanged input continues its extrapolation without a jump.
         self.held = inputs_to(&sys.inputs.at(t));
+        self.inputs = self.held;
         self.time = t;
         self.input_slopes = [None; 4];
         match result {
             Ok(()) if warned => StepOutcome::CompleteWithWarning,
             Ok(()) => StepOutcome::Complete,
+            Err(_) if budgeted.left.get() == 0 => StepOutcome::Discard(format!(
+                "the step needs more than {MAX_EVALUATIONS_PER_STEP} right-hand-side evaluations \
+                 (work limit); reached t = {t} s of {t_end} s: use shorter communication steps"
+            )),
             Err(e) => StepOutcome::Discard(match e {
+                // The gas volume can only vanish beyond s_max (validated), on the bottoming stop.
+                SolverError::OutOfDomain { time } | SolverError::StepSizeTooSmall { time }
+                    if matches!(e, SolverError::OutOfDomain { .. })
+                        || self.stroke() >= self.params.stroke_max =>
+                {
+                    format!(
+                        "the gas volume collapses at t = {time} s (stroke {:.6} m): the strut \
+                         cannot absorb this impact; state kept at the last successful time",
+                        self.stroke()
+                    )
+                }
                 SolverError::OutOfDomain { time } | SolverError::StepSizeTooSmall { time } => {
                     format!(
-                    "the gas volume collapses at t = {time} s (stroke {:.6} m): the strut cannot \
-                     absorb this impact; state kept at the last successful time",
-                    self.x[Y_L] - self.x[Y_U]
-                )
+                        "the integrator's step size fell below the resolution of t = {time} s \
+                         (stroke {:.6} m): the inputs or parameters are too extreme to \
+                         integrate; state kept at the last successful time",
+                        self.stroke()
+                    )
                 }
                 SolverError::TooManyEvents { time } => {
                     format!("chattering switching surface at t = {time} s")
@@ -360,11 +530,26 @@ impl FmuModel for StrutFmu {
             }
             return Ok(());
         }
-        if self.params.set_real(vr, value) {
-            Ok(())
+        // The lift enters the mechanical energy as the potential (1 − λ) M_U g y_U: a change of
+        // the tunable lift fraction after initialization is booked as airframe work, so that
+        // energy.balance_error keeps closing (it jumped by ΔλM_U g y_U before).
+        let energy = |m: &Self| {
+            m.strut
+                .as_ref()
+                .map(|st| m.system(st, m.held).mechanical_energy(m.time, &m.x))
+        };
+        let before = if vr == vr::LIFT_FRACTION {
+            energy(self)
         } else {
-            Err(format!("value reference {vr} is not a settable Real"))
+            None
+        };
+        if !self.params.set_real(vr, value) {
+            return Err(format!("value reference {vr} is not a settable Real"));
         }
+        if let (Some(e0), Some(e1)) = (before, energy(self)) {
+            self.jump_work[1] += e1 - e0;
+        }
+        Ok(())
     }
 
     fn get_integer(&self, vr: u32) -> Result<i32, String> {
@@ -384,7 +569,7 @@ impl FmuModel for StrutFmu {
     }
 
     fn get_boolean(&self, vr: u32) -> Result<bool, String> {
-        let (o, _) = self.outputs()?;
+        let o = self.outputs()?;
         match vr {
             vr::SECONDARY_ACTIVE => Ok(o.secondary_active),
             vr::TIRE_IN_CONTACT => Ok(o.tire_in_contact),
@@ -409,7 +594,6 @@ impl FmuModel for StrutFmu {
         let sys = self.system(&strut, self.inputs);
         let modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, self.time, &self.x);
         let mut dx = [0.0; N_STATES];
-        use crate::solver::HybridSystem;
         sys.derivative(self.time, &self.x, modes, &mut dx)
             .map_err(|_| "the state is outside the model's domain".to_string())?;
         let eps = 1e-6 * self.time.abs().max(1.0);
@@ -467,7 +651,7 @@ impl FmuModel for StrutFmu {
                 "OleoStrut state version {version} is not supported"
             ));
         }
-        let mut m = StrutFmu::new();
+        let mut m = Self::new();
         for v in variables::VARIABLES
             .iter()
             .filter(|v| v.causality == Causality::Parameter)
@@ -507,7 +691,7 @@ impl FmuModel for StrutFmu {
         if numbers.into_iter().any(|v| !v.is_finite()) {
             return Err("non-finite number in FMU state".into());
         }
-        if !(tolerance > 0.0 && tolerance < 1.0) || proposed_step < 0.0 {
+        if !(MIN_TOLERANCE..1.0).contains(&tolerance) || proposed_step < 0.0 {
             return Err("invalid tolerance or step size in FMU state".into());
         }
         if initialized {

@@ -1,0 +1,62 @@
+"""Runs an OleoStrut/Airframe SSP package on the Ecos co-simulation engine (PyPI `ecospy`).
+
+Ecos loads the .ssp itself (SystemStructure.ssd, resources/*.fmu), applies the parameter set
+named after the scenario (Ecos applies a package's parameter bindings only when init() is given
+their set name) and steps all FMUs with its fixed-step algorithm. Results are logged by Ecos's
+own CSV writer. Road inputs that change (the bump) are set through Ecos's API before each step.
+"""
+
+import csv
+import os
+import tempfile
+import time as wallclock
+
+import numpy as np
+
+
+def load_ecos():
+    """ecospy, or an exception saying what is missing."""
+    from ecospy import EcosLib, EcosSimulation  # needs Debian's libtbb12 (scripts/cosim.sh)
+
+    EcosLib.set_log_level("warn")
+    return EcosSimulation
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f, skipinitialspace=True))
+    header = [h.split("[")[0].strip() for h in rows[0]]
+    data = np.array([[float(x) for x in r] for r in rows[1:] if r])
+    return {h: data[:, j] for j, h in enumerate(header)}
+
+
+def run_ecos(ssp_path, parameter_set, stop_time, step, record, road=None):
+    """record: (component, variable) pairs; returns {"time": ..., "component.variable": ...}.
+
+    road: None or a function t -> {(component, input): value}, applied before each step.
+    """
+    EcosSimulation = load_ecos()
+    n = int(round(stop_time / step))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "results.csv")
+        with EcosSimulation(ssp_path=ssp_path, step_size=step) as sim:
+            sim.add_csv_writer(path, identifiers=["%s::%s" % cv for cv in record])
+            if not sim.init(parameter_set=parameter_set):
+                raise RuntimeError("Ecos could not initialize %s" % ssp_path)
+            start = wallclock.perf_counter()
+            if road is None:
+                sim.step(n)
+            else:
+                t = 0.0
+                for k in range(n):
+                    for (c, name), value in road(t).items():
+                        sim.set_real("%s::%s" % (c, name), value)
+                    sim.step(1)
+                    t = (k + 1) * step
+            wall = wallclock.perf_counter() - start
+            sim.terminate()
+        table = read_csv(path)
+    result = {"time": table["time"], "wall_time": wall}
+    for c, v in record:
+        result["%s.%s" % (c, v)] = table["%s::%s" % (c, v)]
+    return result

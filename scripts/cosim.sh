@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# The airframe co-simulation: builds OleoStrut.fmu, OleoStrutI.fmu (OleoStrut with Integer-typed
+# enumerations, for Ecos) and Airframe.fmu, writes and validates the SSP 1.0 packages of
+# ssp/scenarios.py into target/ssp, then
+#   scripts/cosim.sh [--quick] [--scenario NAME]   runs the example (Ecos + FMPy, plots in target/cosim)
+#   scripts/cosim.sh --test                        runs the co-simulation tests (tests/cosim, pytest)
+# Installs what it needs: scripts/setup.sh (libclang, .venv), Debian's libtbb12 and ecospy.
+set -euo pipefail
+# shellcheck source=scripts/lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cd "$ROOT"
+
+bash scripts/setup.sh
+
+# Ecos's engine binaries (inside the ecospy wheel) link libtbb.so.12.
+if ! dpkg-query -W -f='${Status}\n' libtbb12 2>/dev/null | grep -q '^install ok installed$'; then
+    sudo=()
+    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+    say "installing libtbb12 (apt-get)"
+    export DEBIAN_FRONTEND=noninteractive
+    log="$("${sudo[@]}" apt-get update -qq 2>&1)" || { echo "$log" >&2; die "apt-get update failed"; }
+    log="$("${sudo[@]}" apt-get install -y -qq --no-install-recommends -o Dpkg::Use-Pty=0 libtbb12 2>&1)" ||
+        { echo "$log" >&2; die "apt-get install libtbb12 failed"; }
+fi
+if ! "$VENV/bin/python" -c 'import ecospy' >/dev/null 2>&1; then
+    say "installing cosim/requirements.txt into .venv"
+    PIP_NO_INPUT=1 "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r cosim/requirements.txt
+fi
+
+say "cargo build --release -p oleostrut -p airframe -p oleostrut-fmu"
+cargo build --release -q -p oleostrut -p airframe -p oleostrut-fmu
+# A workspace and target folder of its own: there `oleostrut` is built without its exports.
+say "cargo build --release (cosim/ecos-strut: OleoStrutI)"
+cargo build --release -q --manifest-path cosim/ecos-strut/Cargo.toml --target-dir "$ROOT/target/ecos"
+for model in oleostrut airframe; do
+    ./target/release/package-fmu --model "$model" >/dev/null
+done
+./target/release/package-fmu --model oleostrut-integer \
+    --library "$ROOT/target/ecos/release/liboleostrut_ecos.so" >/dev/null
+say "writing and validating the SSP packages (target/ssp)"
+"$VENV/bin/python" ssp/build_ssp.py
+
+if [ "${1:-}" = --test ]; then
+    shift
+    say "pytest tests/cosim"
+    exec "$VENV/bin/python" -m pytest tests/cosim -q "$@"
+fi
+say "running the example (Ecos and FMPy)"
+exec "$VENV/bin/python" cosim/example.py "$@"
