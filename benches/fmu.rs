@@ -261,18 +261,6 @@ fn run_replica(sc: &Scenario, tolerance: f64, reuse: bool) -> (Vec<f64>, Statist
     (forces, integrator.statistics())
 }
 
-/// The cdylib built with this bench (next to its executable in `deps/`), else the one that
-/// `cargo build` left in the profile directory.
-fn fresh_library() -> std::path::PathBuf {
-    let exe = std::env::current_exe().expect("bench executable path");
-    let beside = exe.with_file_name("liboleostrut.so");
-    if beside.exists() {
-        beside
-    } else {
-        library_path("oleostrut")
-    }
-}
-
 fn median(v: &mut [Duration]) -> Duration {
     v.sort();
     let n = v.len();
@@ -319,7 +307,7 @@ fn main() {
         .skip(1)
         .filter(|a| !a.starts_with('-'))
         .collect();
-    let path = fresh_library();
+    let path = library_path("oleostrut");
     // SAFETY: loading the library runs its initialisers; it has none beyond Rust's.
     let lib = unsafe { Fmi2Binding::new(&path) }.expect("load the FMU binary");
     println!(

@@ -2,7 +2,7 @@
 //! and records what it logs, per component environment.
 
 use std::ffi::{c_char, c_void, CStr, CString};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Mutex;
 
 pub use fmi_sys::fmi2::*;
@@ -80,18 +80,25 @@ pub unsafe extern "C" fn fmi2_test_log_sink(
 
 /// The library next to the test executable (`target/<profile>/lib<name>.so`).
 pub fn library_path(name: &str) -> PathBuf {
+    // `cargo test` builds the cdylib into target/<profile>/deps, next to the test executable;
+    // only `cargo build` also copies it up to target/<profile>. The deps copy is the fresh one.
     let exe = std::env::current_exe().expect("test executable path");
-    let profile_dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("target/<profile>");
-    let path = profile_dir.join(format!("lib{name}.so"));
-    assert!(
-        path.exists(),
-        "{} not found: build the cdylib first",
-        path.display()
-    );
-    path
+    let deps = exe.parent().expect("target/<profile>/deps");
+    let file = format!("lib{name}.so");
+    let candidates = [
+        deps.join(&file),
+        deps.parent().expect("target/<profile>").join(&file),
+    ];
+    candidates
+        .iter()
+        .find(|p| p.exists())
+        .cloned()
+        .unwrap_or_else(|| {
+            panic!(
+                "{} not found: build the cdylib first",
+                candidates[1].display()
+            )
+        })
 }
 
 /// Loads the FMI 2.0 functions of a binary.
