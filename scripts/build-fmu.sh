@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Builds the OleoStrut cdylib and packages it as target/fmu/OleoStrut.fmu; prints the FMU's path.
+# The packaged binary is the portable build of scripts/portable.sh (glibc 2.17, manylinux2014);
+# the native build stays in target/release for the Rust C-API tests.
 set -euo pipefail
 # shellcheck source=scripts/lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -14,7 +16,9 @@ say "cargo build --release -p oleostrut"
 cargo build --release -p oleostrut
 [ -f "$LIBRARY" ] || die "cargo did not produce $LIBRARY"
 
+portable="$(bash scripts/portable.sh)"
+
 say "packaging $FMU"
-cargo run --release -q -p oleostrut-fmu -- --library "$LIBRARY" --output "$FMU"
+cargo run --release -q -p oleostrut-fmu -- --library "$portable" --output "$FMU"
 [ -f "$FMU" ] || die "the packager did not produce $FMU"
 echo "$FMU"

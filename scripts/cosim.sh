@@ -32,9 +32,8 @@ cargo build --release -q -p oleostrut -p airframe -p oleostrut-fmu
 # A workspace and target folder of its own: there `oleostrut` is built without its exports.
 say "cargo build --release (cosim/ecos-strut: OleoStrutI)"
 cargo build --release -q --manifest-path cosim/ecos-strut/Cargo.toml --target-dir "$ROOT/target/ecos"
-for model in oleostrut airframe; do
-    ./target/release/package-fmu --model "$model" >/dev/null
-done
+bash scripts/build-fmu.sh >/dev/null # OleoStrut.fmu, with the portable binary it ships with
+./target/release/package-fmu --model airframe >/dev/null
 ./target/release/package-fmu --model oleostrut-integer \
     --library "$ROOT/target/ecos/release/liboleostrut_ecos.so" >/dev/null
 say "writing and validating the SSP packages (target/ssp)"

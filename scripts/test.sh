@@ -23,6 +23,10 @@ if [ "$built" = yes ]; then
     "$VENV/bin/python" -m pytest tests/python -q || failed+=("pytest")
     say "pytest studies/tests"
     "$VENV/bin/python" -m pytest studies/tests -q || failed+=("pytest studies")
+    say "portability: the packaged binary needs glibc <= 2.17 and only basic system libraries"
+    bash scripts/portable.sh --check "$FMU" || failed+=("portability")
+    say "memory: the FMPy tests and a fuzz run under valgrind"
+    bash scripts/memcheck.sh || failed+=("memcheck")
     say "co-simulation: scripts/cosim.sh --test"
     bash scripts/cosim.sh --test || failed+=("cosim")
 else

@@ -185,10 +185,16 @@ fn check_real(v: &Variable, x: f64) -> Result<(), String> {
         let space = if matches!(unit, "" | "1") { "" } else { " " };
         let unit = if space.is_empty() { "" } else { unit };
         if let Some(m) = min.filter(|&m| x < m) {
-            return Err(format!("{} = {x}{space}{unit} is below its minimum {m}", v.name));
+            return Err(format!(
+                "{} = {x}{space}{unit} is below its minimum {m}",
+                v.name
+            ));
         }
         if let Some(m) = max.filter(|&m| x > m) {
-            return Err(format!("{} = {x}{space}{unit} is above its maximum {m}", v.name));
+            return Err(format!(
+                "{} = {x}{space}{unit} is above its maximum {m}",
+                v.name
+            ));
         }
     }
     Ok(())

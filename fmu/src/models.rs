@@ -85,7 +85,8 @@ pub const OLEOSTRUT_INTEGER: Model = Model {
     info: &integer_strut_table::MODEL_INFO,
     variables: &integer_strut_table::VARIABLES,
     crate_name: "oleostrut_ecos",
-    build: "cargo build --release --manifest-path cosim/ecos-strut/Cargo.toml --target-dir target/ecos",
+    build:
+        "cargo build --release --manifest-path cosim/ecos-strut/Cargo.toml --target-dir target/ecos",
     table: "cosim/ecos-strut/src/table.rs (from src/strut/variables.rs)",
     prose: OLEOSTRUT.prose,
 };

@@ -2,8 +2,8 @@
 //! input handling and energy bookkeeping, and the model's part of the FMU state.
 
 use std::borrow::Cow;
-use std::marker::PhantomData;
 use std::cell::Cell;
+use std::marker::PhantomData;
 
 use model_description::{BaseType, Causality, ModelInfo, Variable};
 
@@ -205,7 +205,9 @@ impl<I: Interface> StrutFmu<I> {
         let Some(strut) = &self.strut else {
             return 0.0;
         };
-        self.system(strut, self.held).mechanical_energy(self.time, &self.x) - self.initial_energy
+        self.system(strut, self.held)
+            .mechanical_energy(self.time, &self.x)
+            - self.initial_energy
             + StrutSystem::dissipated_minus_work(&self.x)
             - self.jump_work[0]
             - self.jump_work[1]

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Builds the FMU binary so that it loads on Linux distributions with glibc 2.17 or newer
+# (manylinux2014): cargo-zigbuild links against zig's glibc 2.17 stubs. Installs the pinned
+# cargo-zigbuild and ziglang (zig) wheels from PyPI into .venv, builds
+#   target/x86_64-unknown-linux-gnu/release/liboleostrut.so
+# checks what it needs (highest GLIBC_x.y <= 2.17; NEEDED only libc, libm, libdl, libpthread,
+# libgcc_s, ld-linux) and prints its path on stdout.
+#
+# Usage: scripts/portable.sh                 build, check, print the library's path
+#        scripts/portable.sh --check FILE    check a built library, or the one inside an FMU
+set -euo pipefail
+# shellcheck source=scripts/lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cd "$ROOT"
+
+GLIBC=2.17
+TRIPLE=x86_64-unknown-linux-gnu
+ZIGBUILD_PIN="cargo-zigbuild==0.24.1"
+ZIGLANG_PIN="ziglang==0.17.1"
+
+# Checks a shared library, or binaries/linux64/OleoStrut.so inside an FMU.
+check() {
+    local file="$1" lib="$1" tmp=""
+    if [[ "$file" == *.fmu ]]; then
+        tmp="$(mktemp -d)"
+        "$VENV/bin/python" -c 'import sys, zipfile; zipfile.ZipFile(sys.argv[1]).extract("binaries/linux64/OleoStrut.so", sys.argv[2])' \
+            "$file" "$tmp"
+        lib="$tmp/binaries/linux64/OleoStrut.so"
+    fi
+    local rc=0
+    "$VENV/bin/python" "$ROOT/tests/python/elf_deps.py" "$lib" --max-glibc "$GLIBC" >&2 || rc=$?
+    [ -z "$tmp" ] || rm -rf "$tmp"
+    return "$rc"
+}
+
+if [ "${1:-}" = --check ]; then
+    [ -n "${2:-}" ] || die "usage: portable.sh --check LIBRARY.so|FMU"
+    bash scripts/setup.sh --python
+    check "$2"
+    exit
+fi
+
+bash scripts/setup.sh
+# The pins live here rather than in requirements.txt: only this build needs them (100 MB of zig).
+if ! "$VENV/bin/python" -m pip show -q cargo-zigbuild ziglang >/dev/null 2>&1 ||
+    [ "$("$VENV/bin/cargo-zigbuild" --version 2>/dev/null)" != "cargo-zigbuild ${ZIGBUILD_PIN#*==}" ] ||
+    [ "$("$VENV/bin/python" -m ziglang version 2>/dev/null)" != "${ZIGLANG_PIN#*==}" ]; then
+    say "installing $ZIGBUILD_PIN and $ZIGLANG_PIN into .venv"
+    PIP_NO_INPUT=1 "$VENV/bin/python" -m pip install -q --disable-pip-version-check "$ZIGBUILD_PIN" "$ZIGLANG_PIN"
+fi
+# cargo-zigbuild finds zig as `python3 -m ziglang` through PATH.
+export PATH="$VENV/bin:$PATH"
+
+# fmi-sys runs bindgen on the host. cargo-zigbuild hands it zig's include paths after -nostdinc,
+# which the system libclang (14) does not pick up ("stddef.h not found"), so the build host's
+# clang resource headers and C headers are put first. The bindings are type definitions only
+# (identical for any x86-64 glibc); the C file fmi-sys compiles goes through zig cc against 2.17.
+resource="$(ls -d /usr/lib/llvm-*/lib/clang/*/include 2>/dev/null | sort -V | tail -n 1)"
+[ -n "$resource" ] && [ -f "$resource/stddef.h" ] || die "no clang resource headers (libclang-common-*-dev)"
+multiarch="/usr/include/$(gcc -print-multiarch 2>/dev/null || echo x86_64-linux-gnu)"
+# (bindgen reads the dashed name; bash cannot export it, env can.)
+clang_args="-isystem $resource -isystem $multiarch -isystem /usr/include"
+
+say "cargo zigbuild --release -p oleostrut --target $TRIPLE.$GLIBC"
+env "BINDGEN_EXTRA_CLANG_ARGS_$TRIPLE=$clang_args" \
+    cargo zigbuild --release -p oleostrut --target "$TRIPLE.$GLIBC" >&2
+target_dir="${CARGO_TARGET_DIR:-$ROOT/target}"
+[[ "$target_dir" = /* ]] || target_dir="$ROOT/$target_dir"
+lib="$target_dir/$TRIPLE/release/liboleostrut.so"
+[ -f "$lib" ] || die "cargo zigbuild did not produce $lib"
+check "$lib" || die "$lib would not load on glibc $GLIBC"
+echo "$lib"
