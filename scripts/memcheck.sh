@@ -36,13 +36,14 @@ rm -rf "$out"
 mkdir -p "$out/fmpy" "$out/fuzz"
 
 # --child-silent-after-fork: a child between fork and exec would write into its parent's report.
-# The tools that Python's subprocess and ctypes start (sh, ldconfig, gcc, uname) are not traced.
+# The tools that Python's subprocess and ctypes start (sh, ldconfig, gcc, uname) and the
+# binutils that test_portability.py runs are not traced.
 memcheck() {
     local dir="$1"
     shift
     valgrind -v --tool=memcheck --error-exitcode=0 \
         --trace-children=yes --child-silent-after-fork=yes \
-        --trace-children-skip='*/sh,*/bash,*/uname,*/ldconfig,*/gcc,*/cc,*/ld' \
+        --trace-children-skip='*/sh,*/bash,*/uname,*/ldconfig,*/gcc,*/cc,*/ld,*/readelf,*/objdump' \
         --leak-check=full --show-leak-kinds=definite --errors-for-leak-kinds=definite \
         --num-callers=40 --xml=yes --xml-file="$dir/vg.%p.xml" --log-file="$dir/vg.%p.log" \
         "$@"
