@@ -9,9 +9,9 @@
 // per attachment point in VARIABLES and one entry in FORCES / GEAR_GEOMETRY below; the build
 // checks the table (unique names and value references, dependencies) and the model reads N_GEAR.
 
+use model_description::build::{display_unit as du, parameter as param, real, unit};
 use model_description::{
-    Capabilities, Causality, DefaultExperiment, DisplayUnit, Initial, Kind, LogCategory, ModelInfo,
-    Unit, Variability, Variable,
+    Capabilities, Causality, DefaultExperiment, LogCategory, ModelInfo, Unit, Variability, Variable,
 };
 
 /// Number of gear attachment points.
@@ -70,29 +70,6 @@ pub const LOG_DISCARD: &str = "logStatusDiscard";
 pub const LOG_ERROR: &str = "logStatusError";
 pub const LOG_FATAL: &str = "logStatusFatal";
 pub const LOG_ALL: &str = "logAll";
-
-const fn unit(
-    name: &'static str,
-    kg: i32,
-    m: i32,
-    s: i32,
-    display: &'static [DisplayUnit],
-) -> Unit {
-    Unit {
-        name,
-        kg,
-        m,
-        s,
-        display,
-    }
-}
-const fn du(name: &'static str, factor: f64) -> DisplayUnit {
-    DisplayUnit {
-        name,
-        factor,
-        offset: 0.0,
-    }
-}
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
@@ -206,60 +183,6 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
         can_be_instantiated_only_once_per_process: false,
     },
 };
-
-#[allow(clippy::too_many_arguments)] // one table column per argument
-const fn real(
-    vr: u32,
-    name: &'static str,
-    causality: Causality,
-    variability: Variability,
-    unit: &'static str,
-    display_unit: &'static str,
-    start: Option<f64>,
-    description: &'static str,
-) -> Variable {
-    let initial = match causality {
-        Causality::Parameter => Some(Initial::Exact),
-        Causality::CalculatedParameter | Causality::Output => Some(Initial::Calculated),
-        _ => None,
-    };
-    Variable {
-        name,
-        value_reference: vr,
-        description,
-        causality,
-        variability,
-        initial,
-        kind: Kind::Real {
-            start,
-            unit,
-            display_unit,
-            min: None,
-            max: None,
-        },
-        dependencies: None,
-    }
-}
-
-const fn param(
-    vr: u32,
-    name: &'static str,
-    unit: &'static str,
-    display: &'static str,
-    start: f64,
-    description: &'static str,
-) -> Variable {
-    real(
-        vr,
-        name,
-        Causality::Parameter,
-        Variability::Fixed,
-        unit,
-        display,
-        Some(start),
-        description,
-    )
-}
 
 const fn input(vr: u32, name: &'static str, description: &'static str) -> Variable {
     real(

@@ -347,3 +347,91 @@ pub fn initial_dependencies(info: &ModelInfo, deps: &Dependencies) -> Vec<&'stat
     names.dedup();
     names
 }
+
+/// `const` constructors for variable tables: one call per unit or variable.
+pub mod build {
+    use super::*;
+
+    /// An SI unit by its exponents of kg, m and s, with its display units.
+    pub const fn unit(
+        name: &'static str,
+        kg: i32,
+        m: i32,
+        s: i32,
+        display: &'static [DisplayUnit],
+    ) -> Unit {
+        Unit {
+            name,
+            kg,
+            m,
+            s,
+            display,
+        }
+    }
+
+    /// A display unit `factor` times the SI value.
+    pub const fn display_unit(name: &'static str, factor: f64) -> DisplayUnit {
+        DisplayUnit {
+            name,
+            factor,
+            offset: 0.0,
+        }
+    }
+
+    /// A Real variable; `initial` follows from the causality (exact for parameters,
+    /// calculated for outputs and calculated parameters).
+    #[allow(clippy::too_many_arguments)] // one table column per argument
+    pub const fn real(
+        vr: u32,
+        name: &'static str,
+        causality: Causality,
+        variability: Variability,
+        unit: &'static str,
+        display_unit: &'static str,
+        start: Option<f64>,
+        description: &'static str,
+    ) -> Variable {
+        let initial = match causality {
+            Causality::Parameter => Some(Initial::Exact),
+            Causality::CalculatedParameter | Causality::Output => Some(Initial::Calculated),
+            _ => None,
+        };
+        Variable {
+            name,
+            value_reference: vr,
+            description,
+            causality,
+            variability,
+            initial,
+            kind: Kind::Real {
+                start,
+                unit,
+                display_unit,
+                min: None,
+                max: None,
+            },
+            dependencies: None,
+        }
+    }
+
+    /// A fixed Real parameter with its default.
+    pub const fn parameter(
+        vr: u32,
+        name: &'static str,
+        unit: &'static str,
+        display: &'static str,
+        start: f64,
+        description: &'static str,
+    ) -> Variable {
+        real(
+            vr,
+            name,
+            Causality::Parameter,
+            Variability::Fixed,
+            unit,
+            display,
+            Some(start),
+            description,
+        )
+    }
+}
