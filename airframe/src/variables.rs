@@ -10,6 +10,7 @@
 // checks the table (unique names and value references, dependencies) and the model reads N_GEAR.
 
 use model_description::build::{display_unit as du, parameter as param, real, unit};
+use model_description::log_category;
 use model_description::{
     Capabilities, Causality, DefaultExperiment, LogCategory, ModelInfo, Unit, Variability, Variable,
 };
@@ -63,13 +64,6 @@ pub mod vr {
 
     pub const INITIAL_HEAVE: u32 = 80;
 }
-
-pub const LOG_EVENTS: &str = "logEvents";
-pub const LOG_WARNING: &str = "logStatusWarning";
-pub const LOG_DISCARD: &str = "logStatusDiscard";
-pub const LOG_ERROR: &str = "logStatusError";
-pub const LOG_FATAL: &str = "logStatusFatal";
-pub const LOG_ALL: &str = "logAll";
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
@@ -128,27 +122,27 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
     generation_tool: concat!("airframe ", env!("CARGO_PKG_VERSION"), " (Rust)"),
     log_categories: &[
         LogCategory {
-            name: LOG_EVENTS,
+            name: log_category::EVENTS,
             description: "initialization and step information",
         },
         LogCategory {
-            name: LOG_WARNING,
+            name: log_category::WARNING,
             description: "warnings",
         },
         LogCategory {
-            name: LOG_DISCARD,
+            name: log_category::DISCARD,
             description: "steps that could not be completed (attitude beyond the small-angle limit)",
         },
         LogCategory {
-            name: LOG_ERROR,
+            name: log_category::ERROR,
             description: "errors: bad arguments, call sequence, parameters",
         },
         LogCategory {
-            name: LOG_FATAL,
+            name: log_category::FATAL,
             description: "internal failures; the instance must be freed",
         },
         LogCategory {
-            name: LOG_ALL,
+            name: log_category::ALL,
             description: "all of the above",
         },
     ],

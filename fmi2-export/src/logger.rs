@@ -5,12 +5,7 @@ use std::ffi::{c_char, CString};
 use super::sys;
 
 /// Standard FMI 2.0 category names used by this layer; a model must declare them all.
-pub const EVENTS: &str = "logEvents";
-pub const WARNING: &str = "logStatusWarning";
-pub const DISCARD: &str = "logStatusDiscard";
-pub const ERROR: &str = "logStatusError";
-pub const FATAL: &str = "logStatusFatal";
-pub const ALL: &str = "logAll";
+pub use model_description::log_category::{ALL, DISCARD, ERROR, EVENTS, FATAL, WARNING};
 pub const REQUIRED_CATEGORIES: [&str; 6] = [EVENTS, WARNING, DISCARD, ERROR, FATAL, ALL];
 
 /// The importer's logger, the instance name and the enabled categories.

@@ -435,3 +435,14 @@ pub mod build {
         )
     }
 }
+
+/// The FMI 2.0 standard log category names, shared by the variable tables (which declare them
+/// with model-specific descriptions) and the export layer (which logs under them).
+pub mod log_category {
+    pub const EVENTS: &str = "logEvents";
+    pub const WARNING: &str = "logStatusWarning";
+    pub const DISCARD: &str = "logStatusDiscard";
+    pub const ERROR: &str = "logStatusError";
+    pub const FATAL: &str = "logStatusFatal";
+    pub const ALL: &str = "logAll";
+}

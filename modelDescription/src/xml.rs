@@ -1010,6 +1010,48 @@ fn verify(xml: &str, info: &ModelInfo, vars: &[Variable], guid: &str) -> Result<
     Ok(())
 }
 
+/// For a model's `build.rs`: generates the model description of `info`/`vars` (checking the
+/// table; an inconsistent table panics, naming `table_path`, so the build fails) and writes, to
+/// `$OUT_DIR`, `model_description.rs` (`pub const GUID` and `pub const MODEL_DESCRIPTION_XML`,
+/// for the library to include) and `modelDescription.xml` (the same text, for inspection).
+pub fn write_build_outputs(info: &ModelInfo, vars: &[Variable], table_path: &str) {
+    let generated = generate(info, vars).unwrap_or_else(|e| {
+        panic!("\n\n{table_path}: the FMI variable table is inconsistent: {e}\n\n")
+    });
+    let out_dir =
+        std::path::PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+    let hashes = "#".repeat(raw_string_hashes(&generated.xml));
+    let rust = format!(
+        "/// GUID of the generated model description (hash of its canonical text).\n\
+         pub const GUID: &str = {guid:?};\n\n\
+         /// The FMU's modelDescription.xml, generated from {table_path}.\n\
+         pub const MODEL_DESCRIPTION_XML: &str = r{hashes}\"{xml}\"{hashes};\n",
+        guid = generated.guid,
+        xml = generated.xml,
+    );
+    write_if_changed(&out_dir.join("model_description.rs"), &rust);
+    write_if_changed(&out_dir.join("modelDescription.xml"), &generated.xml);
+}
+
+/// Number of `#` a raw string literal needs so that no `"#...` inside the text closes it.
+fn raw_string_hashes(text: &str) -> usize {
+    let bytes = text.as_bytes();
+    let mut longest = 0;
+    for (i, _) in bytes.iter().enumerate().filter(|(_, b)| **b == b'"') {
+        let run = bytes[i + 1..].iter().take_while(|b| **b == b'#').count();
+        longest = longest.max(run);
+    }
+    longest + 1
+}
+
+/// Leaves an unchanged file alone, so that its timestamp does not trigger rebuilds.
+fn write_if_changed(path: &std::path::Path, text: &str) {
+    if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
+        return;
+    }
+    std::fs::write(path, text).unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1401,46 +1443,4 @@ mod tests {
         };
         assert!(generate(&info, VARS).unwrap_err().contains("not a known"));
     }
-}
-
-/// For a model's `build.rs`: generates the model description of `info`/`vars` (checking the
-/// table; an inconsistent table panics, naming `table_path`, so the build fails) and writes, to
-/// `$OUT_DIR`, `model_description.rs` (`pub const GUID` and `pub const MODEL_DESCRIPTION_XML`,
-/// for the library to include) and `modelDescription.xml` (the same text, for inspection).
-pub fn write_build_outputs(info: &ModelInfo, vars: &[Variable], table_path: &str) {
-    let generated = generate(info, vars).unwrap_or_else(|e| {
-        panic!("\n\n{table_path}: the FMI variable table is inconsistent: {e}\n\n")
-    });
-    let out_dir =
-        std::path::PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
-    let hashes = "#".repeat(raw_string_hashes(&generated.xml));
-    let rust = format!(
-        "/// GUID of the generated model description (hash of its canonical text).\n\
-         pub const GUID: &str = {guid:?};\n\n\
-         /// The FMU's modelDescription.xml, generated from {table_path}.\n\
-         pub const MODEL_DESCRIPTION_XML: &str = r{hashes}\"{xml}\"{hashes};\n",
-        guid = generated.guid,
-        xml = generated.xml,
-    );
-    write_if_changed(&out_dir.join("model_description.rs"), &rust);
-    write_if_changed(&out_dir.join("modelDescription.xml"), &generated.xml);
-}
-
-/// Number of `#` a raw string literal needs so that no `"#...` inside the text closes it.
-fn raw_string_hashes(text: &str) -> usize {
-    let bytes = text.as_bytes();
-    let mut longest = 0;
-    for (i, _) in bytes.iter().enumerate().filter(|(_, b)| **b == b'"') {
-        let run = bytes[i + 1..].iter().take_while(|b| **b == b'#').count();
-        longest = longest.max(run);
-    }
-    longest + 1
-}
-
-/// Leaves an unchanged file alone, so that its timestamp does not trigger rebuilds.
-fn write_if_changed(path: &std::path::Path, text: &str) {
-    if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
-        return;
-    }
-    std::fs::write(path, text).unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
 }

@@ -5,6 +5,7 @@
 // (No inner doc comments here: they are not allowed in a module included by path.)
 
 use model_description::build::{display_unit as du, parameter as param, real, unit};
+use model_description::log_category;
 use model_description::{
     Capabilities, Causality, DefaultExperiment, EnumerationType, Initial, Kind, LogCategory,
     ModelInfo, Unit, Variability, Variable,
@@ -82,13 +83,6 @@ pub const COUPLING_ATTACHMENT: i32 = 2;
 /// Enumeration values of `initial.condition`.
 pub const INITIAL_TOUCHDOWN: i32 = 1;
 pub const INITIAL_STATIC: i32 = 2;
-
-pub const LOG_EVENTS: &str = "logEvents";
-pub const LOG_WARNING: &str = "logStatusWarning";
-pub const LOG_DISCARD: &str = "logStatusDiscard";
-pub const LOG_ERROR: &str = "logStatusError";
-pub const LOG_FATAL: &str = "logStatusFatal";
-pub const LOG_ALL: &str = "logAll";
 
 pub const UNITS: &[Unit] = &[
     unit("1", 0, 0, 0, &[]),
@@ -187,27 +181,27 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
     generation_tool: concat!("oleostrut ", env!("CARGO_PKG_VERSION"), " (Rust)"),
     log_categories: &[
         LogCategory {
-            name: LOG_EVENTS,
+            name: log_category::EVENTS,
             description: "switching events: touchdown, lift-off, stops, break-over, Merritt regime",
         },
         LogCategory {
-            name: LOG_WARNING,
+            name: log_category::WARNING,
             description: "warnings, e.g. the strut hitting a stop",
         },
         LogCategory {
-            name: LOG_DISCARD,
+            name: log_category::DISCARD,
             description: "steps that could not be completed",
         },
         LogCategory {
-            name: LOG_ERROR,
+            name: log_category::ERROR,
             description: "errors: bad arguments, call sequence, parameters",
         },
         LogCategory {
-            name: LOG_FATAL,
+            name: log_category::FATAL,
             description: "internal failures; the instance must be freed",
         },
         LogCategory {
-            name: LOG_ALL,
+            name: log_category::ALL,
             description: "all of the above",
         },
     ],
