@@ -11,8 +11,8 @@ Rules (the README of docs/ states them for authors):
 * The cited document must exist and have a heading with that number (`## 4. Gas spring`,
   `### 4.2 Break-over`); a named `docs/<name>.md` must exist.
 * No tracked text may point outside the repository: no design-input file name, no shared folder
-  beside the checkout, no relative path that climbs above the repository root from where it is written, no absolute
-  path into a machine's home or work directories.
+  beside the checkout, no relative path that climbs above the repository root from where it is
+  written, no absolute path into a machine's home or work directories.
 
 Only the standard library; the scan covers `git ls-files`, so it checks what a clone holds.
 """
@@ -70,7 +70,10 @@ def sections_of(text: str) -> set[str]:
 
 def load_documents(root: Path = ROOT) -> dict[str, set[str]]:
     """Section numbers of every docs/<name>.md, by NAME."""
-    return {p.stem: sections_of(p.read_text(encoding="utf-8")) for p in sorted((root / "docs").glob("*.md"))}
+    return {
+        p.stem: sections_of(p.read_text(encoding="utf-8"))
+        for p in sorted((root / "docs").glob("*.md"))
+    }
 
 
 def citation_problems(path: str, lines: list[str], documents: dict[str, set[str]]) -> list[str]:
@@ -89,7 +92,9 @@ def citation_problems(path: str, lines: list[str], documents: dict[str, set[str]
             if doc not in documents:
                 continue  # reported above
             if section not in documents[doc]:
-                problems.append(f"{path}:{number}: {text.strip()}: docs/{doc}.md has no section {section}")
+                problems.append(
+                    f"{path}:{number}: {text.strip()}: docs/{doc}.md has no section {section}"
+                )
     return problems
 
 
@@ -109,7 +114,9 @@ def outside_problems(path: str, lines: list[str]) -> list[str]:
         for m in CLIMB.finditer(line):
             if m.group(0).count("..") > depth:
                 hits.append((m.group(0), f"climbs above the repository root from {path}"))
-        problems += [f"{path}:{number}: {text}: {why}" for text, why in hits if (path, text) not in ALLOWED]
+        problems += [
+            f"{path}:{number}: {text}: {why}" for text, why in hits if (path, text) not in ALLOWED
+        ]
     return problems
 
 
@@ -161,7 +168,9 @@ def test_section_numbers_are_unique():
                 continue
             m = None if fenced else HEADING.match(line)
             if m:
-                assert m.group(1) not in seen, f"{p.name}:{number} repeats section {m.group(1)} of line {seen[m.group(1)]}"
+                assert m.group(1) not in seen, (
+                    f"{p.name}:{number} repeats section {m.group(1)} of line {seen[m.group(1)]}"
+                )
                 seen[m.group(1)] = number
 
 
@@ -189,7 +198,11 @@ def test_checker_catches_a_broken_citation():
     lines = [
         "// Break-over (docs/oleostrut.md " + SIGN + "4.2), landing " + SIGN + "8.2.",
         "// a section that does not exist: " + SIGN + "4.7",
-        "/// the airframe's kinematics, docs/airframe.md " + SIGN + "2.2; not " + SIGN + "4.2 there",
+        "/// the airframe's kinematics, docs/airframe.md "
+        + SIGN
+        + "2.2; not "
+        + SIGN
+        + "4.2 there",
         "<p>of &" + "sect;9.1</p>",
         "// named without the sign: docs/oleostrut.md" + " 13.1",
         "// docs/" + "nothing.md " + SIGN + "1",
@@ -212,11 +225,16 @@ def test_bare_citations_resolve_against_the_home_document():
         "src/strut/fmu.rs:1: " + SIGN + "2.2: docs/oleostrut.md has no section 2.2"
     ]
     # The nearest document named before the citation wins, also in the airframe's files.
-    assert citation_problems("airframe/src/fmu.rs", ["docs/oleostrut.md " + SIGN + "12"], DOCS) == []
+    assert (
+        citation_problems("airframe/src/fmu.rs", ["docs/oleostrut.md " + SIGN + "12"], DOCS) == []
+    )
 
 
 def test_sections_come_from_headings_outside_code_fences():
-    text = "# Title\n## 4. Gas spring\n### 4.2 Break-over\n```\n## 9. not a heading\n```\n#### 4.2.1 Deeper\n"
+    text = (
+        "# Title\n## 4. Gas spring\n### 4.2 Break-over\n"
+        "```\n## 9. not a heading\n```\n#### 4.2.1 Deeper\n"
+    )
     assert sections_of(text) == {"4", "4.2", "4.2.1"}
 
 
