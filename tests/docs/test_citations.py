@@ -9,7 +9,9 @@ Rules (the README of docs/ states them for authors):
   against the file's home document: `docs/airframe.md` for files under `airframe/` or
   `tables/airframe/` and for `docs/airframe.md` itself, `docs/oleostrut.md` for everything else.
 * The cited document must exist and have a heading with that number (`## 4. Gas spring`,
-  `### 4.2 Break-over`); a named `docs/<name>.md` must exist.
+  `### 4.2 Break-over`); a named `docs/<name>.md` must exist. A Markdown file outside docs/ with
+  numbered headings of its own resolves its bare citations against itself; the renderer tests in
+  `SYNTAX_EXAMPLES` are not scanned for citations.
 * No tracked text may point outside the repository: no design-input file name, no shared folder
   beside the checkout, no relative path that climbs above the repository root from where it is
   written, no absolute path into a machine's home or work directories.
@@ -46,6 +48,10 @@ CLIMB = re.compile(r"(?<![\w.])\.\.(?:/\.\.)*(?=/|[\"'`\s)\]>,;]|$)")
 
 #: (path, text that may stay) pairs; empty unless a reference outside is unavoidable.
 ALLOWED: set[tuple[str, str]] = set()
+#: Files whose section signs are examples of the syntax, not citations: the tests of the packager's
+#: Markdown renderer, which check that a citation of a missing section stays plain text. (Writing
+#: the sign as "\u{a7}" in their string literals would let this set be emptied.)
+SYNTAX_EXAMPLES = {"fmu/src/documentation.rs", "fmu/tests/package.rs"}
 
 
 def home_document(path: str) -> str:
@@ -76,8 +82,14 @@ def load_documents(root: Path = ROOT) -> dict[str, set[str]]:
     }
 
 
-def citation_problems(path: str, lines: list[str], documents: dict[str, set[str]]) -> list[str]:
-    """`path:line: citation: reason` for every citation in `lines` that does not resolve."""
+def citation_problems(
+    path: str, lines: list[str], documents: dict[str, set[str]], home: str | None = None
+) -> list[str]:
+    """`path:line: citation: reason` for every citation in `lines` that does not resolve.
+
+    A bare citation resolves against `home` (a key of `documents`), by default the file's home
+    document."""
+    home = home or home_document(path)
     problems = []
     for number, line in enumerate(lines, 1):
         names = [(m.end(), m.group(1)) for m in DOC_NAME.finditer(line)]
@@ -88,12 +100,13 @@ def citation_problems(path: str, lines: list[str], documents: dict[str, set[str]
         found += [(m.start(2), m.group(2), m.group(0)) for m in NAMED_NUMBER.finditer(line)]
         for start, section, text in sorted(found):
             before = [name for end, name in names if end <= start]
-            doc = before[-1] if before else home_document(path)
+            doc = before[-1] if before else home
             if doc not in documents:
                 continue  # reported above
             if section not in documents[doc]:
+                where = doc if doc == path else f"docs/{doc}.md"
                 problems.append(
-                    f"{path}:{number}: {text.strip()}: docs/{doc}.md has no section {section}"
+                    f"{path}:{number}: {text.strip()}: {where} has no section {section}"
                 )
     return problems
 
@@ -174,11 +187,23 @@ def test_section_numbers_are_unique():
                 seen[m.group(1)] = number
 
 
+def scan_citations(path: str, lines: list[str], documents: dict[str, set[str]]) -> list[str]:
+    """The citation problems of one tracked file. A Markdown file outside docs/ with numbered
+    headings of its own (a test fixture, say) is the home of its bare citations."""
+    if path in SYNTAX_EXAMPLES:
+        return []
+    if path.endswith(".md") and not path.startswith("docs/"):
+        own = sections_of("\n".join(lines))
+        if own:
+            return citation_problems(path, lines, {**documents, path: own}, home=path)
+    return citation_problems(path, lines, documents)
+
+
 def test_every_citation_resolves():
     documents = load_documents()
     problems = []
     for path, lines in tracked_text_files():
-        problems += citation_problems(path, lines, documents)
+        problems += scan_citations(path, lines, documents)
     assert not problems, report(problems)
 
 
@@ -228,6 +253,22 @@ def test_bare_citations_resolve_against_the_home_document():
     assert (
         citation_problems("airframe/src/fmu.rs", ["docs/oleostrut.md " + SIGN + "12"], DOCS) == []
     )
+
+
+def test_a_markdown_file_with_its_own_sections_is_their_home():
+    lines = [
+        "## 2. Equations",
+        "### 2.1 Force",
+        "see " + SIGN + "2.1 and docs/oleostrut.md " + SIGN + "4",
+    ]
+    assert scan_citations("fmu/tests/fixture.md", lines, DOCS) == []
+    assert scan_citations("fmu/tests/fixture.md", lines + [SIGN + "3"], DOCS) == [
+        "fmu/tests/fixture.md:4: " + SIGN + "3: fmu/tests/fixture.md has no section 3"
+    ]
+    # Without numbered headings a Markdown file cites the specification like any other file.
+    assert scan_citations("README.md", ["see " + SIGN + "2.1"], DOCS) == [
+        "README.md:1: " + SIGN + "2.1: docs/oleostrut.md has no section 2.1"
+    ]
 
 
 def test_sections_come_from_headings_outside_code_fences():
