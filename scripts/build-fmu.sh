@@ -18,7 +18,12 @@ cargo build --release -p oleostrut
 
 portable="$(bash scripts/portable.sh)"
 
+# The packager reads modelDescription.xml from the library (link section .fmi_xml) and renders
+# documentation/index.html from the specification.
+DOC="$ROOT/docs/oleostrut.md"
+[ -f "$DOC" ] || die "missing $DOC (the specification the FMU's documentation is rendered from)"
 say "packaging $FMU"
-cargo run --release -q -p oleostrut-fmu -- --library "$portable" --output "$FMU"
+cargo run --release -q -p oleostrut-fmu -- --binary linux64="$portable" --documentation "$DOC" \
+    --output "$FMU" >/dev/null
 [ -f "$FMU" ] || die "the packager did not produce $FMU"
 echo "$FMU"

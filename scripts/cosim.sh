@@ -32,10 +32,14 @@ cargo build --release -q -p oleostrut -p airframe -p oleostrut-fmu
 # A workspace and target folder of its own: there `oleostrut` is built without its exports.
 say "cargo build --release (cosim/ecos-strut: OleoStrutI)"
 cargo build --release -q --manifest-path cosim/ecos-strut/Cargo.toml --target-dir "$ROOT/target/ecos"
+# The OleoStrutI library (its modelDescription.xml, modelIdentifier OleoStrutI, is inside it).
+ECOS_LIBRARY="$ROOT/target/ecos/release/liboleostrut_ecos.so"
 bash scripts/build-fmu.sh >/dev/null # OleoStrut.fmu, with the portable binary it ships with
-./target/release/package-fmu --model airframe >/dev/null
-./target/release/package-fmu --model oleostrut-integer \
-    --library "$ROOT/target/ecos/release/liboleostrut_ecos.so" >/dev/null
+# Each FMU is named after the modelIdentifier its library carries: target/fmu/<id>.fmu.
+./target/release/package-fmu --binary linux64="$ROOT/target/release/libairframe.so" \
+    --documentation docs/airframe.md >/dev/null
+./target/release/package-fmu --binary linux64="$ECOS_LIBRARY" \
+    --documentation docs/oleostrut.md >/dev/null
 say "writing and validating the SSP packages (target/ssp)"
 "$VENV/bin/python" ssp/build_ssp.py
 

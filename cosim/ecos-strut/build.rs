@@ -22,6 +22,11 @@ fn main() {
         "pub const GUID: &str = {:?};\npub const MODEL_DESCRIPTION_XML: &str = {:?};\n",
         generated.guid, generated.xml
     );
+    // Embedded in the library by export_fmi2! (link section .fmi_xml), read by the packager.
+    let xml = out_dir.join("modelDescription.xml");
+    if std::fs::read_to_string(&xml).ok().as_deref() != Some(generated.xml.as_str()) {
+        std::fs::write(&xml, &generated.xml).expect("write modelDescription.xml");
+    }
     let path = out_dir.join("model_description.rs");
     if std::fs::read_to_string(&path).ok().as_deref() != Some(rust.as_str()) {
         std::fs::write(&path, rust).expect("write model_description.rs");

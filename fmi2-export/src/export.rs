@@ -1,6 +1,8 @@
-//! `export_fmi2!`: the exported C symbols of an FMU.
+//! `export_fmi2!`: the exported C symbols of an FMU, and the model description it carries.
 
-/// Exports the complete FMI 2.0 Co-Simulation C API for a model type.
+/// Exports the complete FMI 2.0 Co-Simulation C API for a model type, and embeds the crate's
+/// `$OUT_DIR/modelDescription.xml` (written by its `build.rs`) in the link section
+/// [`embedded::SECTION`] (`__DATA,__fmi_xml` on Mach-O), for the packager.
 ///
 /// Invoke it exactly once, in the crate that is built as the FMU's `cdylib`. Each function is
 /// checked at compile time against its typedef in the official header (`fmi2FunctionTypes.h`
@@ -15,6 +17,26 @@ macro_rules! export_fmi2 {
             use $crate::api;
             use $crate::sys::*;
             type Model = $model;
+
+            // The model description travels inside the library, in a named link section that
+            // the packager reads (`fmu/`): no exported symbol (only fmi2* are exported), and
+            // `#[used]` keeps it through LTO and `--gc-sections` / `-dead_strip`. PE section
+            // names are at most 8 bytes; Mach-O needs segment and section.
+            const MODEL_DESCRIPTION_LEN: usize =
+                include_bytes!(concat!(env!("OUT_DIR"), "/modelDescription.xml")).len();
+            #[used]
+            #[cfg_attr(target_vendor = "apple", link_section = "__DATA,__fmi_xml")]
+            #[cfg_attr(not(target_vendor = "apple"), link_section = ".fmi_xml")]
+            static MODEL_DESCRIPTION: [u8; MODEL_DESCRIPTION_LEN] =
+                *include_bytes!(concat!(env!("OUT_DIR"), "/modelDescription.xml"));
+            // The GUID fmi2Instantiate checks is the one of the embedded description.
+            const _: () = assert!(
+                $crate::embedded::guid_matches(
+                    include_bytes!(concat!(env!("OUT_DIR"), "/modelDescription.xml")),
+                    <Model as $crate::FmuModel>::GUID,
+                ),
+                "$OUT_DIR/modelDescription.xml does not carry the model's GUID"
+            );
 
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> *const fmi2Char {
@@ -358,4 +380,50 @@ macro_rules! export_fmi2 {
             const _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
         }
     };
+}
+
+/// The model description embedded by [`export_fmi2!`](crate::export_fmi2).
+pub mod embedded {
+    /// Name of the link section on ELF and PE (at most 8 bytes, the PE limit).
+    pub const SECTION: &str = ".fmi_xml";
+    /// Segment and section on Mach-O.
+    pub const MACHO_SEGMENT: &str = "__DATA";
+    pub const MACHO_SECTION: &str = "__fmi_xml";
+
+    /// True if the first `guid="..."` attribute of `xml` is `guid` (evaluated at compile time).
+    pub const fn guid_matches(xml: &[u8], guid: &str) -> bool {
+        let key = b" guid=\"";
+        let guid = guid.as_bytes();
+        let mut i = 0;
+        while i + key.len() + guid.len() < xml.len() {
+            let mut k = 0;
+            while k < key.len() && xml[i + k] == key[k] {
+                k += 1;
+            }
+            if k == key.len() {
+                let start = i + k;
+                let mut g = 0;
+                while g < guid.len() && xml[start + g] == guid[g] {
+                    g += 1;
+                }
+                return g == guid.len() && xml[start + g] == b'"';
+            }
+            i += 1;
+        }
+        false
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::guid_matches;
+
+        #[test]
+        fn guid_attribute() {
+            let xml = b"<fmiModelDescription fmiVersion=\"2.0\" guid=\"{ab}\" x=\"1\">";
+            assert!(guid_matches(xml, "{ab}"));
+            assert!(!guid_matches(xml, "{a}"));
+            assert!(!guid_matches(xml, "{abc}"));
+            assert!(!guid_matches(b"<x/>", "{ab}"));
+        }
+    }
 }

@@ -15,6 +15,7 @@ pub mod model;
 pub mod phase;
 pub mod snapshot;
 
+pub use export::embedded;
 pub use logger::Logger;
 pub use model::{FmuModel, StepOutcome};
 pub use phase::Phase;

@@ -1,29 +1,24 @@
-//! `documentation/index.html`: one self-contained page (inline CSS, no scripts, no external
-//! resources). The prose of each model lives in HTML files ([`Prose`]: `fmu/doc/*.html` for
-//! OleoStrut, `airframe/doc/*.html` for Airframe); every table that describes the interface
-//! (variables, units, enumerations, capabilities, log categories, default experiment) is
-//! generated here from the same variable table as modelDescription.xml.
+//! `documentation/index.html`: one self-contained page (inline CSS, no scripts), rendered from
+//! the model's Markdown specification (`docs/<model>.md`) and, for the interface, from the
+//! modelDescription.xml embedded in the binary: variables, units, enumerations, default
+//! experiment, capability flags and log categories. No model-specific text lives here.
+//!
+//! Headings get stable ids: a numbered heading (`## 4. Gas spring`, `### 4.2 Break-over`) is
+//! `s4` / `s4.2`, so a citation `docs/oleostrut.md §4.2` links to `index.html#s4.2`; other
+//! headings get a slug of their text (or the `{#id}` written after them). A bare `§4.2` in the
+//! text links to its section when that section exists. The generated interface goes where the
+//! Markdown has the line `<!-- fmu:variables -->`, else at the end.
 
+use std::collections::HashSet;
 use std::fmt::Write;
 
-use model_description::{Causality, Initial, Kind, ModelInfo, Variability, Variable};
+use model_description::xml::{ModelDescription, ScalarVariable, TypeElement};
+use pulldown_cmark::{CowStr, Event, HeadingLevel, Options, Parser, Tag, TagEnd};
 
-const STYLE: &str = include_str!("../doc/style.css");
+const STYLE: &str = include_str!("style.css");
 
-/// A model's hand-written sections, in page order. Section 1 (`id="overview"`), 2 (`model`),
-/// 4 (`departures`) and 5 (`usage`) start with their own `<h2>`; `fmi` continues section 6
-/// after the generated capability table (6.2, 6.3, ...).
-pub struct Prose {
-    pub overview: &'static str,
-    pub model: &'static str,
-    /// A sentence (with a trailing space) on what the defaults describe, or empty.
-    pub defaults_note: &'static str,
-    /// Title of section 4 in the table of contents.
-    pub departures_title: &'static str,
-    pub departures: &'static str,
-    pub usage: &'static str,
-    pub fmi: &'static str,
-}
+/// Where the Markdown wants the generated interface tables.
+pub const PLACEHOLDER: &str = "<!-- fmu:variables -->";
 
 /// Escapes text for HTML element content and attribute values.
 pub fn escape(text: &str) -> String {
@@ -41,356 +36,570 @@ pub fn escape(text: &str) -> String {
     out
 }
 
+/// The id of a numbered heading: `4.2 Break-over`, `4. Gas spring`, `§4.2 ...` give `s4.2`, `s4`.
+pub fn section_id(heading: &str) -> Option<String> {
+    let text = heading.trim_start().trim_start_matches('§').trim_start();
+    let number: String = text
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || *c == '.')
+        .collect();
+    let rest = &text[number.len()..];
+    let number = number.trim_end_matches('.');
+    let well_formed = !number.is_empty()
+        && number.split('.').all(|p| !p.is_empty())
+        && (rest.is_empty() || rest.starts_with(char::is_whitespace));
+    well_formed.then(|| format!("s{number}"))
+}
+
+/// A slug of a heading's text: lower-case letters and digits, runs of anything else as `-`.
+fn slug(text: &str) -> String {
+    let mut out = String::new();
+    for c in text.chars().flat_map(char::to_lowercase) {
+        if c.is_alphanumeric() {
+            out.push(c);
+        } else if !out.is_empty() && !out.ends_with('-') {
+            out.push('-');
+        }
+    }
+    let out = out.trim_end_matches('-');
+    if out.is_empty() {
+        "section".to_owned()
+    } else {
+        out.to_owned()
+    }
+}
+
+/// One entry of the table of contents.
+struct Heading {
+    level: HeadingLevel,
+    id: String,
+    text: String,
+}
+
 /// Shortest round-trip representation, as in modelDescription.xml.
 fn real(x: f64) -> String {
     let s = format!("{x:?}");
     s.strip_suffix(".0").map(str::to_owned).unwrap_or(s)
 }
 
-fn causality(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-        Causality::Independent => "independent",
-    }
-}
-
-fn variability(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
+fn opt<T: ToString>(x: Option<T>) -> String {
+    x.map(|v| v.to_string()).unwrap_or_default()
 }
 
 fn opt_real(x: Option<f64>) -> String {
     x.map(real).unwrap_or_default()
 }
 
-fn opt_int(x: Option<i32>) -> String {
-    x.map(|v| v.to_string()).unwrap_or_default()
-}
+/// The page.
+pub fn index_html(md: &ModelDescription, markdown: &str, source: &str) -> String {
+    let (body, toc) = render_markdown(markdown);
+    let mut interface = String::new();
+    interface_tables(&mut interface, md);
 
-/// (type, unit, display unit, start, min, max) cells of a variable, already escaped.
-fn kind_cells(info: &ModelInfo, v: &Variable) -> [String; 6] {
-    match v.kind {
-        Kind::Real {
-            start,
-            unit,
-            display_unit,
-            min,
-            max,
-        } => {
-            let start = match (start, v.initial) {
-                (Some(s), _) => real(s),
-                (None, Some(Initial::Calculated)) | (None, None) => "(calculated)".to_owned(),
-                (None, _) => String::new(),
-            };
-            [
-                "Real".to_owned(),
-                escape(unit),
-                escape(display_unit),
-                start,
-                opt_real(min),
-                opt_real(max),
-            ]
-        }
-        Kind::Integer { start, min, max } => [
-            "Integer".to_owned(),
-            String::new(),
-            String::new(),
-            opt_int(start),
-            opt_int(min),
-            opt_int(max),
-        ],
-        Kind::Enumeration { type_name, start } => {
-            let items = info
-                .type_definitions
-                .iter()
-                .find(|t| t.name == type_name)
-                .map(|t| t.items)
-                .unwrap_or(&[]);
-            let label = |value: i32| {
-                items
-                    .iter()
-                    .find(|i| i.1 == value)
-                    .map(|i| format!("{value} ({})", escape(i.0)))
-            };
-            let (lo, hi) = (
-                items.iter().map(|i| i.1).min(),
-                items.iter().map(|i| i.1).max(),
-            );
-            [
-                format!("Enumeration {}", escape(type_name)),
-                String::new(),
-                String::new(),
-                start.and_then(label).unwrap_or_else(|| opt_int(start)),
-                lo.and_then(label).unwrap_or_default(),
-                hi.and_then(label).unwrap_or_default(),
-            ]
-        }
-        Kind::Boolean { start } => {
-            let start = match start {
-                Some(b) => b.to_string(),
-                None => "(calculated)".to_owned(),
-            };
-            [
-                "Boolean".to_owned(),
-                String::new(),
-                String::new(),
-                start,
-                String::new(),
-                String::new(),
-            ]
-        }
-    }
-}
-
-fn variables_table(out: &mut String, info: &ModelInfo, vars: &[Variable]) {
-    out.push_str(
-        "<table class=\"vars\">\n<tr><th>name</th><th>causality</th><th>variability</th><th>type</th>\
-         <th>unit</th><th>display unit</th><th>default / start</th><th>min</th><th>max</th>\
-         <th>value ref.</th><th>description</th></tr>\n",
-    );
-    for v in vars {
-        let [ty, unit, display, start, min, max] = kind_cells(info, v);
-        let c = causality(v.causality);
-        let _ = writeln!(
-            out,
-            "<tr class=\"{c}\"><td>{}</td><td>{c}</td><td>{}</td><td>{ty}</td><td>{unit}</td>\
-             <td>{display}</td><td class=\"num\">{start}</td><td class=\"num\">{min}</td>\
-             <td class=\"num\">{max}</td><td class=\"num\">{}</td><td>{}</td></tr>",
-            escape(v.name),
-            variability(v.variability),
-            v.value_reference,
-            escape(v.description),
-        );
-    }
-    out.push_str("</table>\n");
-}
-
-fn units_table(out: &mut String, info: &ModelInfo) {
-    out.push_str("<table>\n<tr><th>unit</th><th>SI base units</th><th>display units (display = factor &times; value + offset)</th></tr>\n");
-    for u in info.units {
-        let base: Vec<String> = [("kg", u.kg), ("m", u.m), ("s", u.s)]
-            .iter()
-            .filter(|(_, e)| *e != 0)
-            .map(|(n, e)| {
-                if *e == 1 {
-                    (*n).to_owned()
-                } else {
-                    format!("{n}<sup>{e}</sup>")
-                }
-            })
-            .collect();
-        let base = if base.is_empty() {
-            "dimensionless".to_owned()
-        } else {
-            base.join("&middot;")
-        };
-        let display: Vec<String> = u
-            .display
-            .iter()
-            .map(|d| {
-                let offset = if d.offset != 0.0 {
-                    format!(" + {}", real(d.offset))
-                } else {
-                    String::new()
-                };
-                format!("{} (&times;{}{offset})", escape(d.name), real(d.factor))
-            })
-            .collect();
-        let _ = writeln!(
-            out,
-            "<tr><td><code>{}</code></td><td>{base}</td><td>{}</td></tr>",
-            escape(u.name),
-            display.join(", ")
-        );
-    }
-    out.push_str("</table>\n");
-}
-
-fn enumerations(out: &mut String, info: &ModelInfo) {
-    for t in info.type_definitions {
-        let _ = writeln!(
-            out,
-            "<p><b>{}</b>: {}</p>\n<table>\n<tr><th>value</th><th>name</th><th>meaning</th></tr>",
-            escape(t.name),
-            escape(t.description)
-        );
-        for (name, value, description) in t.items {
-            let _ = writeln!(
-                out,
-                "<tr><td>{value}</td><td><code>{}</code></td><td>{}</td></tr>",
-                escape(name),
-                escape(description)
-            );
-        }
-        out.push_str("</table>\n");
-    }
-}
-
-fn capabilities(out: &mut String, info: &ModelInfo) {
-    let c = &info.capabilities;
-    let rows: [(&str, String, &str); 10] = [
-        (
-            "canHandleVariableCommunicationStepSize",
-            c.can_handle_variable_communication_step_size.to_string(),
-            "any h &gt; 0 in every fmi2DoStep",
-        ),
-        (
-            "canInterpolateInputs",
-            c.can_interpolate_inputs.to_string(),
-            "fmi2SetRealInputDerivatives, order 1: inputs are extrapolated linearly over the step",
-        ),
-        (
-            "maxOutputDerivativeOrder",
-            c.max_output_derivative_order.to_string(),
-            "fmi2GetRealOutputDerivatives, first derivatives of the Real outputs",
-        ),
-        (
-            "canGetAndSetFMUstate",
-            c.can_get_and_set_fmu_state.to_string(),
-            "fmi2GetFMUstate / fmi2SetFMUstate / fmi2FreeFMUstate",
-        ),
-        (
-            "canSerializeFMUstate",
-            c.can_serialize_fmu_state.to_string(),
-            "fmi2SerializedFMUstateSize / fmi2SerializeFMUstate / fmi2DeSerializeFMUstate",
-        ),
-        (
-            "canBeInstantiatedOnlyOncePerProcess",
-            c.can_be_instantiated_only_once_per_process.to_string(),
-            "independent instances, also in different threads",
-        ),
-        (
-            "canNotUseMemoryManagementFunctions",
-            "true".to_owned(),
-            "the FMU allocates its own memory and does not call allocateMemory/freeMemory",
-        ),
-        ("needsExecutionTool", "false".to_owned(), "self-contained"),
-        (
-            "canRunAsynchronuously",
-            "false".to_owned(),
-            "fmi2DoStep returns when the step is done (fmi2Pending is never returned)",
-        ),
-        ("providesDirectionalDerivative", "false".to_owned(), ""),
-    ];
-    out.push_str("<table>\n<tr><th>flag</th><th>value</th><th>meaning</th></tr>\n");
-    for (flag, value, meaning) in rows {
-        let _ = writeln!(
-            out,
-            "<tr><td><code>{flag}</code></td><td>{value}</td><td>{meaning}</td></tr>"
-        );
-    }
-    out.push_str("</table>\n");
-}
-
-fn log_categories(out: &mut String, info: &ModelInfo) {
-    out.push_str("<table>\n<tr><th>category</th><th>messages</th></tr>\n");
-    for c in info.log_categories {
-        let _ = writeln!(
-            out,
-            "<tr><td><code>{}</code></td><td>{}</td></tr>",
-            escape(c.name),
-            escape(c.description)
-        );
-    }
-    out.push_str("</table>\n<p>Enable them with <code>fmi2SetDebugLogging</code> (an empty list of categories switches all of them).</p>\n");
-}
-
-/// The complete page.
-pub fn index_html(info: &ModelInfo, vars: &[Variable], guid: &str, prose: &Prose) -> String {
-    let mut out = String::with_capacity(96 * 1024);
-    let name = escape(info.model_name);
+    let mut out = String::with_capacity(body.len() + interface.len() + 16 * 1024);
+    let name = escape(&md.model_name);
+    let identifier = md
+        .co_simulation
+        .as_ref()
+        .map(|cs| cs.model_identifier.as_str())
+        .unwrap_or_default();
     let _ = write!(
         out,
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
-         <title>{name} &ndash; FMI 2.0 Co-Simulation FMU</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n\
+         <title>{name} &ndash; FMI {} Co-Simulation FMU</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n\
          <h1>{name}</h1>\n<p class=\"subtitle\">{}</p>\n<table class=\"meta\">\n\
-         <tr><td>FMI</td><td>2.0, Co-Simulation, modelIdentifier <code>{}</code></td></tr>\n\
+         <tr><td>FMI</td><td>{}, Co-Simulation, modelIdentifier <code>{}</code></td></tr>\n\
          <tr><td>version</td><td>{}</td></tr>\n<tr><td>GUID</td><td><code>{}</code></td></tr>\n\
          <tr><td>generated by</td><td>{}</td></tr>\n<tr><td>license</td><td>{}</td></tr>\n</table>\n",
-        escape(info.description),
-        escape(info.model_identifier),
-        escape(info.version),
-        escape(guid),
-        escape(info.generation_tool),
-        escape(info.license),
-    );
-    let _ = write!(
-        out,
-        "<nav><ol>\n<li><a href=\"#overview\">What this FMU is</a></li>\n\
-         <li><a href=\"#model\">The model in words and equations</a></li>\n\
-         <li><a href=\"#variables\">Variables, units and defaults</a></li>\n\
-         <li><a href=\"#departures\">{}</a></li>\n\
-         <li><a href=\"#usage\">Using it from FMPy</a></li>\n\
-         <li><a href=\"#fmi\">FMI capabilities, FMU state, errors, logging</a></li>\n</ol></nav>\n",
-        escape(prose.departures_title),
-    );
-    out.push_str(prose.overview);
-    out.push_str(prose.model);
-
-    let count = |c: Causality| vars.iter().filter(|v| v.causality == c).count();
-    let _ = writeln!(
-        out,
-        "<h2 id=\"variables\">3. Variables, units and defaults</h2>\n<p>All {} variables of \
-         modelDescription.xml ({} parameters, {} inputs, {} outputs, {} calculated parameters), in its \
-         order. {}Values are in the SI unit; the display unit is \
-         what tools may show. Names follow <code>variableNamingConvention=\"structured\"</code>.</p>",
-        vars.len(),
-        count(Causality::Parameter),
-        count(Causality::Input),
-        count(Causality::Output),
-        count(Causality::CalculatedParameter),
-        prose.defaults_note,
-    );
-    variables_table(&mut out, info, vars);
-    out.push_str("<h3 id=\"units\">3.1 Units</h3>\n");
-    units_table(&mut out, info);
-    out.push_str("<h3 id=\"enumerations\">3.2 Enumerations</h3>\n");
-    enumerations(&mut out, info);
-    let de = &info.default_experiment;
-    let _ = writeln!(
-        out,
-        "<h3 id=\"experiment\">3.3 Default experiment</h3>\n<p>startTime {} s, stopTime {} s, \
-         stepSize {} s, tolerance {}.</p>",
-        real(de.start_time),
-        real(de.stop_time),
-        real(de.step_size),
-        real(de.tolerance),
+        escape(&md.fmi_version),
+        escape(md.description.as_deref().unwrap_or_default()),
+        escape(&md.fmi_version),
+        escape(identifier),
+        escape(md.version.as_deref().unwrap_or_default()),
+        escape(&md.guid),
+        escape(md.generation_tool.as_deref().unwrap_or_default()),
+        escape(md.license.as_deref().unwrap_or_default()),
     );
 
-    out.push_str(prose.departures);
-    out.push_str(prose.usage);
-    out.push_str("<h2 id=\"fmi\">6. FMI capabilities, FMU state, errors, logging</h2>\n<h3 id=\"capabilities\">6.1 Capability flags</h3>\n<p>Each flag is true only where it is implemented and tested.</p>\n");
-    capabilities(&mut out, info);
-    out.push_str(prose.fmi);
-    out.push_str("<h3 id=\"logging\">6.4 Log categories</h3>\n");
-    log_categories(&mut out, info);
+    // The sections (h2; the Markdown's own title is not one), with their own numbers.
+    out.push_str("<nav><ul>\n");
+    let level = if toc.iter().any(|h| h.level == HeadingLevel::H2) {
+        Some(HeadingLevel::H2)
+    } else {
+        toc.iter().map(|h| h.level).min()
+    };
+    for h in toc.iter().filter(|h| Some(h.level) == level) {
+        let _ = writeln!(
+            out,
+            "<li><a href=\"#{}\">{}</a></li>",
+            h.id,
+            escape(&h.text)
+        );
+    }
+    if !body.contains(PLACEHOLDER) {
+        out.push_str("<li><a href=\"#fmu-interface\">Interface of this FMU</a></li>\n");
+    }
+    out.push_str("</ul></nav>\n");
+
+    match body.split_once(PLACEHOLDER) {
+        Some((before, after)) => {
+            out.push_str(before);
+            out.push_str(&interface);
+            out.push_str(after);
+        }
+        None => {
+            out.push_str(&body);
+            out.push_str(&interface);
+        }
+    }
     let _ = write!(
         out,
-        "<footer>{} &mdash; generated from the variable table that also generates modelDescription.xml.</footer>\n</body>\n</html>\n",
-        escape(info.generation_tool)
+        "<footer>Rendered by package-fmu from {} and the modelDescription.xml embedded in the \
+         binary.</footer>\n</body>\n</html>\n",
+        escape(source)
     );
     out
+}
+
+/// The Markdown as HTML, and its headings (for the table of contents).
+fn render_markdown(markdown: &str) -> (String, Vec<Heading>) {
+    let options = Options::ENABLE_TABLES
+        | Options::ENABLE_FOOTNOTES
+        | Options::ENABLE_STRIKETHROUGH
+        | Options::ENABLE_HEADING_ATTRIBUTES;
+    let mut events: Vec<Event> = Parser::new_ext(markdown, options).collect();
+
+    // Pass 1: an id for every heading, unique on the page (the generated tables' ids are
+    // reserved).
+    let mut ids: HashSet<String> = RESERVED_IDS.iter().map(|s| (*s).to_owned()).collect();
+    let mut toc = Vec::new();
+    let mut i = 0;
+    while i < events.len() {
+        if let Event::Start(Tag::Heading { level, id, .. }) = &events[i] {
+            let (level, explicit) = (*level, id.as_ref().map(|s| s.to_string()));
+            let mut text = String::new();
+            let mut j = i + 1;
+            while !matches!(events.get(j), Some(Event::End(TagEnd::Heading(_))) | None) {
+                if let Event::Text(t) | Event::Code(t) = &events[j] {
+                    text.push_str(t);
+                }
+                j += 1;
+            }
+            let base = explicit
+                .or_else(|| section_id(&text))
+                .unwrap_or_else(|| slug(&text));
+            let mut unique = base.clone();
+            let mut n = 2;
+            while !ids.insert(unique.clone()) {
+                unique = format!("{base}-{n}");
+                n += 1;
+            }
+            if let Event::Start(Tag::Heading { id, .. }) = &mut events[i] {
+                *id = Some(CowStr::from(unique.clone()));
+            }
+            toc.push(Heading {
+                level,
+                id: unique,
+                text: text.trim().to_owned(),
+            });
+            i = j;
+        }
+        i += 1;
+    }
+
+    // Pass 2: a bare `§4.2` in running text links to its section.
+    let mut linked = Vec::with_capacity(events.len());
+    let mut depth = 0usize; // inside a heading, link or code block: leave the text alone
+    for event in events {
+        match &event {
+            Event::Start(Tag::Heading { .. } | Tag::Link { .. } | Tag::CodeBlock(_)) => depth += 1,
+            Event::End(TagEnd::Heading(_) | TagEnd::Link | TagEnd::CodeBlock) => {
+                depth = depth.saturating_sub(1)
+            }
+            _ => {}
+        }
+        match event {
+            Event::Text(text) if depth == 0 && text.contains('§') => {
+                link_citations(&text, &toc, &mut linked)
+            }
+            other => linked.push(other),
+        }
+    }
+
+    let mut html = String::with_capacity(markdown.len() * 3 / 2);
+    pulldown_cmark::html::push_html(&mut html, linked.into_iter());
+    (html, toc)
+}
+
+/// Ids of the generated interface tables.
+const RESERVED_IDS: [&str; 7] = [
+    "fmu-interface",
+    "fmu-variables",
+    "fmu-units",
+    "fmu-enumerations",
+    "fmu-experiment",
+    "fmu-capabilities",
+    "fmu-log-categories",
+];
+
+/// Splits a text event so that each `§N.M` naming a section of this page becomes a link. A
+/// citation of another file (`other.md §3`) is left as text.
+fn link_citations<'a>(text: &str, toc: &[Heading], out: &mut Vec<Event<'a>>) {
+    let mut rest = text;
+    let mut plain = String::new();
+    while let Some(at) = rest.find('§') {
+        let (before, from) = rest.split_at(at);
+        plain.push_str(before);
+        let number: String = from['§'.len_utf8()..]
+            .chars()
+            .take_while(|c| c.is_ascii_digit() || *c == '.')
+            .collect();
+        let number = number.trim_end_matches('.');
+        let cited = format!("§{number}");
+        let id = format!("s{number}");
+        let other_file = plain.trim_end().ends_with(".md");
+        if !number.is_empty() && !other_file && toc.iter().any(|h| h.id == id) {
+            out.push(Event::Text(CowStr::from(std::mem::take(&mut plain))));
+            out.push(Event::InlineHtml(CowStr::from(format!(
+                "<a href=\"#{id}\">{cited}</a>"
+            ))));
+        } else {
+            plain.push_str(&cited);
+        }
+        rest = &from[cited.len()..];
+    }
+    plain.push_str(rest);
+    out.push(Event::Text(CowStr::from(plain)));
+}
+
+fn type_name(v: &ScalarVariable) -> String {
+    match &v.kind {
+        TypeElement::Real(_) => "Real".to_owned(),
+        TypeElement::Integer(_) => "Integer".to_owned(),
+        TypeElement::Enumeration(e) => format!("Enumeration {}", escape(&e.declared_type)),
+        TypeElement::Boolean(_) => "Boolean".to_owned(),
+        TypeElement::String(_) => "String".to_owned(),
+    }
+}
+
+/// `value (item name)` for an Enumeration value.
+fn item_label(md: &ModelDescription, type_name: &str, value: i32) -> String {
+    let item = md
+        .type_definitions
+        .iter()
+        .flat_map(|t| &t.simple_types)
+        .filter(|t| t.name == type_name)
+        .flat_map(|t| t.enumeration.iter().flat_map(|e| &e.items))
+        .find(|i| i.value == value);
+    match item {
+        Some(i) => format!("{value} ({})", escape(&i.name)),
+        None => value.to_string(),
+    }
+}
+
+/// (unit, start, min, max) cells of a variable, escaped.
+fn value_cells(md: &ModelDescription, v: &ScalarVariable) -> [String; 4] {
+    let calculated = v.initial.as_deref() == Some("calculated")
+        || (v.initial.is_none()
+            && matches!(
+                v.causality.as_deref(),
+                Some("output" | "local" | "calculatedParameter")
+            ));
+    let start = |s: Option<String>| match s {
+        Some(s) => s,
+        None if calculated => "(calculated)".to_owned(),
+        None => String::new(),
+    };
+    match &v.kind {
+        TypeElement::Real(r) => {
+            let unit = match (&r.unit, &r.display_unit) {
+                (Some(u), Some(d)) if d != u => format!("{} (display {})", escape(u), escape(d)),
+                (Some(u), _) => escape(u),
+                (None, _) => String::new(),
+            };
+            [
+                unit,
+                start(r.start.map(real)),
+                opt_real(r.min),
+                opt_real(r.max),
+            ]
+        }
+        TypeElement::Integer(x) => [
+            String::new(),
+            start(x.start.map(|s| s.to_string())),
+            opt(x.min),
+            opt(x.max),
+        ],
+        TypeElement::Enumeration(e) => {
+            let label = |x: Option<i32>| x.map(|x| item_label(md, &e.declared_type, x));
+            let values: Vec<i32> = md
+                .type_definitions
+                .iter()
+                .flat_map(|t| &t.simple_types)
+                .filter(|t| t.name == e.declared_type)
+                .flat_map(|t| {
+                    t.enumeration
+                        .iter()
+                        .flat_map(|e| e.items.iter().map(|i| i.value))
+                })
+                .collect();
+            [
+                String::new(),
+                start(label(e.start)),
+                label(e.min.or(values.iter().copied().min())).unwrap_or_default(),
+                label(e.max.or(values.iter().copied().max())).unwrap_or_default(),
+            ]
+        }
+        TypeElement::Boolean(b) => [
+            String::new(),
+            start(b.start.map(|s| s.to_string())),
+            String::new(),
+            String::new(),
+        ],
+        TypeElement::String(s) => [
+            String::new(),
+            start(s.start.as_deref().map(escape)),
+            String::new(),
+            String::new(),
+        ],
+    }
+}
+
+/// The generated section: everything an importer needs, from modelDescription.xml.
+fn interface_tables(out: &mut String, md: &ModelDescription) {
+    let vars = &md.model_variables.variables;
+    let count = |c: &str| {
+        vars.iter()
+            .filter(|v| v.causality.as_deref().unwrap_or("local") == c)
+            .count()
+    };
+    let _ = writeln!(
+        out,
+        "<section id=\"fmu-interface\">\n<h2>Interface of this FMU</h2>\n\
+         <h3 id=\"fmu-variables\">Variables</h3>\n<p>All {} variables of modelDescription.xml \
+         ({} parameters, {} calculated parameters, {} inputs, {} outputs), in its order. Values \
+         are in the SI unit; the display unit is what tools may show.</p>",
+        vars.len(),
+        count("parameter"),
+        count("calculatedParameter"),
+        count("input"),
+        count("output"),
+    );
+    out.push_str(
+        "<table class=\"vars\">\n<tr><th>name</th><th>value ref.</th><th>causality</th>\
+         <th>variability</th><th>type</th><th>unit</th><th>start</th><th>min</th><th>max</th>\
+         <th>description</th></tr>\n",
+    );
+    for v in vars {
+        let [unit, start, min, max] = value_cells(md, v);
+        let causality = v.causality.as_deref().unwrap_or("local");
+        let _ = writeln!(
+            out,
+            "<tr class=\"{c}\"><td>{}</td><td class=\"num\">{}</td><td>{c}</td><td>{}</td>\
+             <td>{}</td><td>{unit}</td><td class=\"num\">{start}</td><td class=\"num\">{min}</td>\
+             <td class=\"num\">{max}</td><td>{}</td></tr>",
+            escape(&v.name),
+            v.value_reference,
+            escape(v.variability.as_deref().unwrap_or("continuous")),
+            type_name(v),
+            escape(v.description.as_deref().unwrap_or_default()),
+            c = escape(causality),
+        );
+    }
+    out.push_str("</table>\n");
+
+    if let Some(units) = md.unit_definitions.as_ref().filter(|u| !u.units.is_empty()) {
+        out.push_str(
+            "<h3 id=\"fmu-units\">Units</h3>\n<table>\n<tr><th>unit</th><th>SI base units</th>\
+             <th>display units (display = factor &times; value + offset)</th></tr>\n",
+        );
+        for u in &units.units {
+            let base = u.base_unit.as_ref();
+            let exps = [
+                ("kg", base.and_then(|b| b.kg)),
+                ("m", base.and_then(|b| b.m)),
+                ("s", base.and_then(|b| b.s)),
+                ("A", base.and_then(|b| b.a)),
+                ("K", base.and_then(|b| b.k)),
+                ("mol", base.and_then(|b| b.mol)),
+                ("cd", base.and_then(|b| b.cd)),
+                ("rad", base.and_then(|b| b.rad)),
+            ];
+            let parts: Vec<String> = exps
+                .iter()
+                .filter_map(|(n, e)| e.filter(|e| *e != 0).map(|e| (n, e)))
+                .map(|(n, e)| {
+                    if e == 1 {
+                        (*n).to_owned()
+                    } else {
+                        format!("{n}<sup>{e}</sup>")
+                    }
+                })
+                .collect();
+            let mut base_text = if parts.is_empty() {
+                "dimensionless".to_owned()
+            } else {
+                parts.join("&middot;")
+            };
+            if let Some(f) = base.and_then(|b| b.factor).filter(|f| *f != 1.0) {
+                let _ = write!(base_text, " &times;{}", real(f));
+            }
+            if let Some(o) = base.and_then(|b| b.offset).filter(|o| *o != 0.0) {
+                let _ = write!(base_text, " + {}", real(o));
+            }
+            let display: Vec<String> = u
+                .display_units
+                .iter()
+                .map(|d| {
+                    let offset = match d.offset.filter(|o| *o != 0.0) {
+                        Some(o) => format!(" + {}", real(o)),
+                        None => String::new(),
+                    };
+                    format!(
+                        "{} (&times;{}{offset})",
+                        escape(&d.name),
+                        real(d.factor.unwrap_or(1.0))
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                out,
+                "<tr><td><code>{}</code></td><td>{base_text}</td><td>{}</td></tr>",
+                escape(&u.name),
+                display.join(", ")
+            );
+        }
+        out.push_str("</table>\n");
+    }
+
+    let enums: Vec<_> = md
+        .type_definitions
+        .iter()
+        .flat_map(|t| &t.simple_types)
+        .filter_map(|t| t.enumeration.as_ref().map(|e| (t, e)))
+        .collect();
+    if !enums.is_empty() {
+        out.push_str("<h3 id=\"fmu-enumerations\">Enumerations</h3>\n");
+        for (t, e) in enums {
+            let _ = writeln!(
+                out,
+                "<p><b>{}</b>: {}</p>\n<table>\n<tr><th>value</th><th>name</th><th>meaning</th></tr>",
+                escape(&t.name),
+                escape(t.description.as_deref().unwrap_or_default())
+            );
+            for i in &e.items {
+                let _ = writeln!(
+                    out,
+                    "<tr><td>{}</td><td><code>{}</code></td><td>{}</td></tr>",
+                    i.value,
+                    escape(&i.name),
+                    escape(i.description.as_deref().unwrap_or_default())
+                );
+            }
+            out.push_str("</table>\n");
+        }
+    }
+
+    if let Some(de) = &md.default_experiment {
+        let mut parts = Vec::new();
+        for (name, value, unit) in [
+            ("startTime", de.start_time, " s"),
+            ("stopTime", de.stop_time, " s"),
+            ("stepSize", de.step_size, " s"),
+            ("tolerance", de.tolerance, ""),
+        ] {
+            if let Some(v) = value {
+                parts.push(format!("{name} {}{unit}", real(v)));
+            }
+        }
+        let _ = writeln!(
+            out,
+            "<h3 id=\"fmu-experiment\">Default experiment</h3>\n<p>{}.</p>",
+            parts.join(", ")
+        );
+    }
+
+    if let Some(cs) = &md.co_simulation {
+        let flags: [(&str, Option<String>); 10] = [
+            (
+                "needsExecutionTool",
+                cs.needs_execution_tool.map(|b| b.to_string()),
+            ),
+            (
+                "canHandleVariableCommunicationStepSize",
+                cs.can_handle_variable_communication_step_size
+                    .map(|b| b.to_string()),
+            ),
+            (
+                "canInterpolateInputs",
+                cs.can_interpolate_inputs.map(|b| b.to_string()),
+            ),
+            (
+                "maxOutputDerivativeOrder",
+                cs.max_output_derivative_order.map(|b| b.to_string()),
+            ),
+            (
+                "canRunAsynchronuously",
+                cs.can_run_asynchronuously.map(|b| b.to_string()),
+            ),
+            (
+                "canBeInstantiatedOnlyOncePerProcess",
+                cs.can_be_instantiated_only_once_per_process
+                    .map(|b| b.to_string()),
+            ),
+            (
+                "canNotUseMemoryManagementFunctions",
+                cs.can_not_use_memory_management_functions
+                    .map(|b| b.to_string()),
+            ),
+            (
+                "canGetAndSetFMUstate",
+                cs.can_get_and_set_fmu_state.map(|b| b.to_string()),
+            ),
+            (
+                "canSerializeFMUstate",
+                cs.can_serialize_fmu_state.map(|b| b.to_string()),
+            ),
+            (
+                "providesDirectionalDerivative",
+                cs.provides_directional_derivative.map(|b| b.to_string()),
+            ),
+        ];
+        out.push_str(
+            "<h3 id=\"fmu-capabilities\">Capability flags</h3>\n<table>\n<tr><th>flag</th><th>value</th></tr>\n",
+        );
+        for (flag, value) in flags {
+            let value = value.unwrap_or_else(|| "(not given: false)".to_owned());
+            let _ = writeln!(out, "<tr><td><code>{flag}</code></td><td>{value}</td></tr>");
+        }
+        out.push_str("</table>\n");
+    }
+
+    if let Some(logs) = md
+        .log_categories
+        .as_ref()
+        .filter(|l| !l.categories.is_empty())
+    {
+        out.push_str(
+            "<h3 id=\"fmu-log-categories\">Log categories</h3>\n<table>\n<tr><th>category</th><th>messages</th></tr>\n",
+        );
+        for c in &logs.categories {
+            let _ = writeln!(
+                out,
+                "<tr><td><code>{}</code></td><td>{}</td></tr>",
+                escape(&c.name),
+                escape(c.description.as_deref().unwrap_or_default())
+            );
+        }
+        out.push_str("</table>\n");
+    }
+    out.push_str("</section>\n");
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::models::{Model, AIRFRAME, MODELS, OLEOSTRUT};
-
-    fn page(m: &Model) -> (String, String) {
-        let guid = model_description::xml::guid(m.info, m.variables).unwrap();
-        (index_html(m.info, m.variables, &guid, m.prose), guid)
-    }
 
     #[test]
     fn escaping() {
@@ -401,54 +610,35 @@ mod tests {
     }
 
     #[test]
-    fn page_lists_every_variable_and_is_self_contained() {
-        for m in MODELS {
-            let (html, guid) = page(m);
-            for v in m.variables {
-                assert!(
-                    html.contains(&format!("<td>{}</td>", escape(v.name))),
-                    "{}: {}",
-                    m.key,
-                    v.name
-                );
-                assert!(html.contains(&escape(v.description)), "{}", v.name);
-            }
-            for u in m.info.units {
-                assert!(
-                    html.contains(&format!("<code>{}</code>", escape(u.name))),
-                    "{}",
-                    u.name
-                );
-            }
-            assert!(html.contains(&guid));
-            for id in [
-                "overview",
-                "model",
-                "variables",
-                "departures",
-                "usage",
-                "fmi",
-                "state",
-                "errors",
-            ] {
-                assert!(
-                    html.contains(&format!("id=\"{id}\"")),
-                    "{}: section {id}",
-                    m.key
-                );
-            }
-            // No external resources.
-            for needle in ["http://", "https://", "<script", "<link", "src=", "@import"] {
-                assert!(!html.contains(needle), "{}: {needle}", m.key);
-            }
-            assert_eq!(html, page(m).0);
-        }
-        let (strut, _) = page(&OLEOSTRUT);
-        assert!(strut.contains("0.005026548245743669"));
-        assert!(strut.contains("1 (standalone)"));
-        assert!(strut.contains("Lee, Lee &amp; Kim"));
-        let (airframe, _) = page(&AIRFRAME);
-        assert!(airframe.contains("small-angle"));
-        assert!(airframe.contains("<td>gear[2].force</td>"));
+    fn numbered_headings_have_stable_ids() {
+        assert_eq!(section_id("4.2 Break-over").as_deref(), Some("s4.2"));
+        assert_eq!(section_id("4. Gas spring").as_deref(), Some("s4"));
+        assert_eq!(section_id("§12.3 Errors").as_deref(), Some("s12.3"));
+        assert_eq!(section_id("12"), Some("s12".to_owned()));
+        assert_eq!(section_id("Overview"), None);
+        assert_eq!(section_id("2x Gear"), None);
+        assert_eq!(section_id("1..2 odd"), None);
+        assert_eq!(slug("What this FMU is"), "what-this-fmu-is");
+    }
+
+    #[test]
+    fn citations_link_to_their_section() {
+        let (html, toc) = render_markdown(
+            "## 4. Gas spring\n\n### 4.2 Break-over\n\nSee §4.2 and §9.9, and other.md §4.2.\n\n\
+             `§4.2` stays code.\n\n## Usage {#use}\n\n## Usage\n",
+        );
+        assert!(html.contains("<h2 id=\"s4\">4. Gas spring</h2>"), "{html}");
+        assert!(html.contains("<h3 id=\"s4.2\">"), "{html}");
+        assert!(
+            html.contains("See <a href=\"#s4.2\">§4.2</a> and §9.9, and other.md §4.2."),
+            "{html}"
+        );
+        assert!(html.contains("<code>§4.2</code>"), "{html}");
+        assert!(
+            html.contains("<h2 id=\"use\">") && html.contains("<h2 id=\"usage\">"),
+            "{html}"
+        );
+        let ids: Vec<&str> = toc.iter().map(|h| h.id.as_str()).collect();
+        assert_eq!(ids, ["s4", "s4.2", "use", "usage"]);
     }
 }

@@ -1,53 +1,66 @@
-//! `package-fmu`: packages a model's cdylib, its modelDescription.xml (generated here from the
-//! model's variable table) and the documentation into a reproducible FMU.
+//! `package-fmu`: packages model libraries (which carry their modelDescription.xml in the link
+//! section `.fmi_xml`, `__DATA,__fmi_xml` on Mach-O) and the model's Markdown documentation into
+//! one reproducible FMU.
 //!
 //! ```text
-//! cargo build --release -p oleostrut          # or: -p airframe
-//! cargo run -p oleostrut-fmu --release -- [--model oleostrut|airframe|oleostrut-integer] [--library PATH] [--output PATH] [--no-guid-check]
+//! cargo build --release -p oleostrut
+//! cargo run --release -p oleostrut-fmu -- --library target/release/liboleostrut.so --documentation docs/oleostrut.md
 //! ```
-//! Defaults (relative to the workspace root): model `oleostrut`, `target/release/lib<crate>.so`
-//! and `target/fmu/<modelIdentifier>.fmu` (OleoStrut.fmu, Airframe.fmu).
-
-mod archive;
-mod documentation;
-mod models;
-mod package;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-const USAGE: &str = "\
-usage: package-fmu [--model oleostrut|airframe|oleostrut-integer] [--library PATH] [--output PATH] [--no-guid-check]
+use oleostrut_fmu::{package, Platform, Request};
 
-  --model NAME      which FMU to package (default: oleostrut)
-  --library PATH    the built cdylib (default: <workspace>/target/release/lib<model>.so)
-  --output PATH     the FMU to write (default: <workspace>/target/fmu/<modelIdentifier>.fmu)
-  --no-guid-check   package even if the library was built from another variable table
+const USAGE: &str = "\
+usage: package-fmu --binary PLATFORM=PATH [--binary PLATFORM=PATH ...] --documentation FILE.md [--output PATH]
+       package-fmu --library PATH --documentation FILE.md [--output PATH]
+
+  --binary PLATFORM=PATH  a model library for one FMI 2.0 platform folder (linux64, win64,
+                          darwin64, linux32, win32, darwin32), stored as
+                          binaries/PLATFORM/<modelIdentifier>.{so,dll,dylib}; all binaries must
+                          carry the same model description
+  --library PATH          short for --binary <this host's platform>=PATH
+  --documentation FILE    the Markdown rendered to documentation/index.html, followed by the
+                          variable table of the embedded modelDescription.xml
+  --output PATH           the FMU to write (default: <workspace>/target/fmu/<modelIdentifier>.fmu)
+
+The model description, GUID and modelIdentifier are read from the libraries themselves.
 ";
 
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("fmu/ lies inside the workspace")
-        .to_path_buf()
-}
-
 /// `CARGO_TARGET_DIR` if set (relative to the workspace root), else `<workspace>/target`.
-fn target_dir(root: &Path) -> PathBuf {
-    match std::env::var_os("CARGO_TARGET_DIR") {
+fn default_dir() -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("fmu/ lies inside the workspace");
+    let target = match std::env::var_os("CARGO_TARGET_DIR") {
         Some(dir) => root.join(dir),
         None => root.join("target"),
+    };
+    target.join("fmu")
+}
+
+fn parse_binary(value: &str) -> Result<(Platform, PathBuf), String> {
+    let (platform, path) = value
+        .split_once('=')
+        .ok_or_else(|| format!("--binary needs PLATFORM=PATH, not {value:?}"))?;
+    let platform = Platform::parse(platform).ok_or_else(|| {
+        let known: Vec<&str> = Platform::ALL.iter().map(|p| p.folder()).collect();
+        format!(
+            "unknown platform {platform:?} (FMI 2.0 folders: {})",
+            known.join(", ")
+        )
+    })?;
+    if path.is_empty() {
+        return Err(format!("--binary {value}: no path"));
     }
+    Ok((platform, PathBuf::from(path)))
 }
 
 fn run() -> Result<(), String> {
-    let root = workspace_root();
-    let target = target_dir(&root);
-    let mut model = &models::OLEOSTRUT;
-    let mut library = None;
+    let mut binaries = Vec::new();
+    let mut documentation = None;
     let mut output = None;
-    let mut check_guid = true;
-
     let mut args = std::env::args_os().skip(1);
     while let Some(arg) = args.next() {
         let mut value = |name: &str| {
@@ -55,20 +68,18 @@ fn run() -> Result<(), String> {
                 .ok_or_else(|| format!("{name} needs a value\n\n{USAGE}"))
         };
         match arg.to_str() {
-            Some("--model") => {
-                let key = value("--model")?;
-                let key = key.to_string_lossy();
-                model = models::by_key(&key).ok_or_else(|| {
-                    let known: Vec<&str> = models::MODELS.iter().map(|m| m.key).collect();
-                    format!(
-                        "unknown model {key:?} (known: {})\n\n{USAGE}",
-                        known.join(", ")
-                    )
-                })?;
+            Some("--binary") => {
+                let v = value("--binary")?;
+                let v = v
+                    .to_str()
+                    .ok_or_else(|| format!("--binary {v:?}: not UTF-8"))?;
+                binaries.push(parse_binary(v)?);
             }
-            Some("--library") => library = Some(PathBuf::from(value("--library")?)),
+            Some("--library") => binaries.push((Platform::HOST, value("--library")?.into())),
+            Some("--documentation") => {
+                documentation = Some(PathBuf::from(value("--documentation")?))
+            }
             Some("--output") => output = Some(PathBuf::from(value("--output")?)),
-            Some("--no-guid-check") => check_guid = false,
             Some("-h" | "--help") => {
                 print!("{USAGE}");
                 return Ok(());
@@ -76,27 +87,25 @@ fn run() -> Result<(), String> {
             _ => return Err(format!("unknown argument {arg:?}\n\n{USAGE}")),
         }
     }
-    let library = library.unwrap_or_else(|| {
-        target
-            .join("release")
-            .join(package::cargo_library_name(model))
-    });
-    let output = output.unwrap_or_else(|| {
-        target
-            .join("fmu")
-            .join(format!("{}.fmu", model.info.model_identifier))
-    });
-
-    let (size, guid) = package::package(&package::Options {
-        model,
-        library: &library,
-        output: &output,
-        check_guid,
-    })?;
+    if binaries.is_empty() {
+        return Err(format!("no binary given\n\n{USAGE}"));
+    }
+    let documentation =
+        documentation.ok_or_else(|| format!("--documentation is required\n\n{USAGE}"))?;
+    let done = package(
+        &Request {
+            binaries,
+            documentation,
+            output,
+        },
+        &default_dir(),
+    )?;
     println!(
-        "wrote {} ({size} bytes, GUID {guid}) from {}",
-        output.display(),
-        library.display()
+        "wrote {} ({} bytes, {}, GUID {})",
+        done.output.display(),
+        done.size,
+        done.model_identifier,
+        done.guid
     );
     Ok(())
 }

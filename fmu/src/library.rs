@@ -1,0 +1,225 @@
+//! Reading the model description a model library carries.
+//!
+//! `fmi2_export::export_fmi2!` embeds the model's modelDescription.xml in a named link section:
+//! `.fmi_xml` in ELF and PE libraries, `__DATA,__fmi_xml` in Mach-O. This reads it back with
+//! the `object` crate; nothing of the model is linked, generated or searched for.
+
+use std::fmt;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use object::{BinaryFormat, Object, ObjectSection};
+
+/// The link section, as named by `fmi2_export::embedded` (not a dependency: the packager links
+/// no FMI layer). ELF and PE (at most 8 bytes there).
+pub const SECTION: &str = ".fmi_xml";
+/// The Mach-O segment and section.
+pub const MACHO_SEGMENT: &str = "__DATA";
+pub const MACHO_SECTION: &str = "__fmi_xml";
+
+/// An FMI 2.0 platform folder (`binaries/<platform>/`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Platform {
+    Linux32,
+    Linux64,
+    Win32,
+    Win64,
+    Darwin32,
+    Darwin64,
+}
+
+impl Platform {
+    pub const ALL: [Platform; 6] = [
+        Platform::Linux64,
+        Platform::Win64,
+        Platform::Darwin64,
+        Platform::Linux32,
+        Platform::Win32,
+        Platform::Darwin32,
+    ];
+
+    /// The platform of the host the packager was built for (what `--library` means).
+    pub const HOST: Platform = if cfg!(target_os = "macos") {
+        if cfg!(target_pointer_width = "64") {
+            Platform::Darwin64
+        } else {
+            Platform::Darwin32
+        }
+    } else if cfg!(windows) {
+        if cfg!(target_pointer_width = "64") {
+            Platform::Win64
+        } else {
+            Platform::Win32
+        }
+    } else if cfg!(target_pointer_width = "64") {
+        Platform::Linux64
+    } else {
+        Platform::Linux32
+    };
+
+    /// The folder name of the FMI 2.0 standard.
+    pub fn folder(self) -> &'static str {
+        match self {
+            Platform::Linux32 => "linux32",
+            Platform::Linux64 => "linux64",
+            Platform::Win32 => "win32",
+            Platform::Win64 => "win64",
+            Platform::Darwin32 => "darwin32",
+            Platform::Darwin64 => "darwin64",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<Platform> {
+        Platform::ALL.into_iter().find(|p| p.folder() == name)
+    }
+
+    /// Suffix of the shared library an importer loads on this platform.
+    pub fn suffix(self) -> &'static str {
+        match self.format() {
+            BinaryFormat::Pe => "dll",
+            BinaryFormat::MachO => "dylib",
+            _ => "so",
+        }
+    }
+
+    fn format(self) -> BinaryFormat {
+        match self {
+            Platform::Linux32 | Platform::Linux64 => BinaryFormat::Elf,
+            Platform::Win32 | Platform::Win64 => BinaryFormat::Pe,
+            Platform::Darwin32 | Platform::Darwin64 => BinaryFormat::MachO,
+        }
+    }
+
+    fn is_64(self) -> bool {
+        matches!(
+            self,
+            Platform::Linux64 | Platform::Win64 | Platform::Darwin64
+        )
+    }
+
+    /// Archive path of the binary of model `identifier`.
+    pub fn archive_path(self, identifier: &str) -> String {
+        format!("binaries/{}/{identifier}.{}", self.folder(), self.suffix())
+    }
+}
+
+impl fmt::Display for Platform {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.folder())
+    }
+}
+
+/// A model library read from disk.
+#[derive(Debug, Clone)]
+pub struct Library {
+    pub path: PathBuf,
+    pub bytes: Vec<u8>,
+    /// The embedded modelDescription.xml, exactly as the model's build wrote it.
+    pub xml: String,
+    format: BinaryFormat,
+    is_64: bool,
+}
+
+fn format_name(format: BinaryFormat) -> &'static str {
+    match format {
+        BinaryFormat::Elf => "ELF",
+        BinaryFormat::Pe => "PE",
+        BinaryFormat::MachO => "Mach-O",
+        _ => "other",
+    }
+}
+
+impl Library {
+    /// Reads a library and the model description in its link section.
+    pub fn read(path: &Path) -> Result<Library, String> {
+        let bytes = fs::read(path)
+            .map_err(|e| format!("cannot read the model library {}: {e}", path.display()))?;
+        let (xml, format, is_64) =
+            embedded_xml(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(Library {
+            path: path.to_owned(),
+            bytes,
+            xml,
+            format,
+            is_64,
+        })
+    }
+
+    /// Refuses a library that an importer on `platform` could not load.
+    pub fn check_platform(&self, platform: Platform) -> Result<(), String> {
+        if self.format == platform.format() && self.is_64 == platform.is_64() {
+            return Ok(());
+        }
+        Err(format!(
+            "{} is a {}-bit {} library, not one for {platform} ({}-bit {})",
+            self.path.display(),
+            if self.is_64 { 64 } else { 32 },
+            format_name(self.format),
+            if platform.is_64() { 64 } else { 32 },
+            format_name(platform.format()),
+        ))
+    }
+}
+
+/// The model description embedded in an object file, with the file's format and word size.
+pub fn embedded_xml(bytes: &[u8]) -> Result<(String, BinaryFormat, bool), String> {
+    let file = object::File::parse(bytes)
+        .map_err(|e| format!("not an ELF, PE or Mach-O library ({e})"))?;
+    let format = file.format();
+    let section = if format == BinaryFormat::MachO {
+        file.sections()
+            .find(|s| s.name() == Ok(MACHO_SECTION) && s.segment_name() == Ok(Some(MACHO_SEGMENT)))
+    } else {
+        file.section_by_name(SECTION)
+    };
+    let where_ = if format == BinaryFormat::MachO {
+        format!("{MACHO_SEGMENT},{MACHO_SECTION}")
+    } else {
+        SECTION.to_owned()
+    };
+    let section = section.ok_or_else(|| {
+        format!(
+            "has no {where_} section, so it carries no model description: build it from a \
+             crate that invokes fmi2_export::export_fmi2! (a library stripped of that section, \
+             or built by an older version, cannot be packaged)"
+        )
+    })?;
+    let data = section
+        .data()
+        .map_err(|e| format!("cannot read its {where_} section: {e}"))?;
+    // PE pads sections to the file alignment with zeros; the XML itself contains none.
+    let end = data.iter().rposition(|&b| b != 0).map_or(0, |i| i + 1);
+    let xml = std::str::from_utf8(&data[..end])
+        .map_err(|e| format!("its {where_} section is not UTF-8 text: {e}"))?;
+    if !xml.trim_start().starts_with("<?xml") {
+        return Err(format!(
+            "its {where_} section does not hold an XML document"
+        ));
+    }
+    Ok((xml.to_owned(), format, file.is_64()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn platforms() {
+        for p in Platform::ALL {
+            assert_eq!(Platform::parse(p.folder()), Some(p));
+        }
+        assert_eq!(Platform::parse("linux"), None);
+        assert_eq!(Platform::Linux64.archive_path("M"), "binaries/linux64/M.so");
+        assert_eq!(Platform::Win64.archive_path("M"), "binaries/win64/M.dll");
+        assert_eq!(
+            Platform::Darwin64.archive_path("M"),
+            "binaries/darwin64/M.dylib"
+        );
+    }
+
+    #[test]
+    fn not_an_object() {
+        let err = embedded_xml(b"no object file here").unwrap_err();
+        assert!(err.contains("not an ELF, PE or Mach-O library"), "{err}");
+    }
+}
