@@ -20,8 +20,8 @@ portable="$(bash scripts/portable.sh)"
 
 # The packager reads modelDescription.xml from the library (link section .fmi_xml) and renders
 # documentation/index.html from the specification.
-DOC="$ROOT/docs/oleostrut.md"
-[ -f "$DOC" ] || die "missing $DOC (the specification the FMU's documentation is rendered from)"
+DOC=docs/oleostrut.md # relative: the page names its source
+[ -f "$DOC" ] || die "missing $ROOT/$DOC (the specification the FMU's documentation is rendered from)"
 say "packaging $FMU"
 cargo run --release -q -p oleostrut-fmu -- --binary linux64="$portable" --documentation "$DOC" \
     --output "$FMU" >/dev/null

@@ -4,7 +4,8 @@
 # cargo-zigbuild and ziglang (zig) wheels from PyPI into .venv, builds
 #   target/x86_64-unknown-linux-gnu/release/liboleostrut.so
 # checks what it needs (highest GLIBC_x.y <= 2.17; NEEDED only libc, libm, libdl, libpthread,
-# libgcc_s, ld-linux) and prints its path on stdout.
+# libgcc_s, ld-linux) and that it carries its model description (section .fmi_xml), and prints
+# its path on stdout.
 #
 # Usage: scripts/portable.sh                 build, check, print the library's path
 #        scripts/portable.sh --check FILE    check a built library, or the one inside an FMU
@@ -29,6 +30,11 @@ check() {
     fi
     local rc=0
     "$VENV/bin/python" "$ROOT/tests/python/elf_deps.py" "$lib" --max-glibc "$GLIBC" >&2 || rc=$?
+    # The model description the packager reads (export_fmi2!'s link section) survived the link.
+    if ! readelf -SW "$lib" | grep -q ' \.fmi_xml '; then
+        echo "$lib: no .fmi_xml section (the embedded modelDescription.xml)" >&2
+        rc=1
+    fi
     [ -z "$tmp" ] || rm -rf "$tmp"
     return "$rc"
 }

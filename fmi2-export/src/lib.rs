@@ -5,7 +5,8 @@
 //! supplies everything else: the exported C functions (checked at compile time against the
 //! official header typedefs), the call-sequence state machine, argument checking against the
 //! variable table, logging through the importer's callback, panic containment and the portable
-//! FMU-state format. Nothing here knows about landing gear.
+//! FMU-state format, and the model's modelDescription.xml embedded in the library (link section
+//! `.fmi_xml`, see [`embedded`]) for the packager. Nothing here knows about landing gear.
 
 pub mod api;
 pub mod bytes;

@@ -102,6 +102,21 @@ pub fn fmu_entries(
     Ok((entries, md, identifier))
 }
 
+/// How the page names its source: relative to the working directory, never an absolute path
+/// (it would differ between checkouts and so break reproducibility).
+fn display_name(path: &Path) -> String {
+    let relative = match std::env::current_dir() {
+        Ok(cwd) if path.is_absolute() => path.strip_prefix(&cwd).ok(),
+        _ if path.is_relative() => Some(path),
+        _ => None,
+    };
+    let name = match relative {
+        Some(p) => p.to_string_lossy(),
+        None => path.file_name().unwrap_or_default().to_string_lossy(),
+    };
+    name.replace('\\', "/")
+}
+
 /// Packages the request into one FMU; `default_dir` holds it when no output is given.
 pub fn package(request: &Request, default_dir: &Path) -> Result<Packaged, String> {
     let libraries = request
@@ -115,7 +130,7 @@ pub fn package(request: &Request, default_dir: &Path) -> Result<Packaged, String
             request.documentation.display()
         )
     })?;
-    let name = request.documentation.to_string_lossy().replace('\\', "/");
+    let name = display_name(&request.documentation);
     let (entries, md, identifier) = fmu_entries(libraries, &markdown, &name)?;
     let bytes = zip_bytes(&entries)?;
 

@@ -227,9 +227,9 @@ fn two_runs_of_the_command_are_byte_identical() {
             .arg(&library)
             .args(["--documentation", FIXTURE, "--output"])
             .arg(&output)
-            .status()
+            .output()
             .unwrap();
-        assert!(status.success());
+        assert!(status.status.success(), "{status:?}");
         fmus.push(fs::read(&output).unwrap());
     }
     assert_eq!(fmus[0], fmus[1], "two packagings differ");
@@ -300,6 +300,9 @@ fn the_documentation_shows_the_markdown_and_every_variable() {
         let interface = html.find("id=\"fmu-variables\"").unwrap();
         assert!(html.find("id=\"interface\"").unwrap() < interface);
         assert!(interface < html.find("id=\"s3\"").unwrap());
+        // No absolute path of this checkout (the archive would depend on where it was built).
+        assert!(html.contains("tests/fixture.md"));
+        assert!(!html.contains(env!("CARGO_MANIFEST_DIR")));
         for needle in ["<script", "<link", "@import"] {
             assert!(!html.contains(needle), "{needle}");
         }
