@@ -521,56 +521,42 @@ fn interface_tables(out: &mut String, md: &ModelDescription) {
     }
 
     if let Some(cs) = &md.co_simulation {
-        let flags: [(&str, Option<String>); 10] = [
-            (
-                "needsExecutionTool",
-                cs.needs_execution_tool.map(|b| b.to_string()),
-            ),
+        let flags = [
+            ("needsExecutionTool", opt(cs.needs_execution_tool)),
             (
                 "canHandleVariableCommunicationStepSize",
-                cs.can_handle_variable_communication_step_size
-                    .map(|b| b.to_string()),
+                opt(cs.can_handle_variable_communication_step_size),
             ),
-            (
-                "canInterpolateInputs",
-                cs.can_interpolate_inputs.map(|b| b.to_string()),
-            ),
+            ("canInterpolateInputs", opt(cs.can_interpolate_inputs)),
             (
                 "maxOutputDerivativeOrder",
-                cs.max_output_derivative_order.map(|b| b.to_string()),
+                opt(cs.max_output_derivative_order),
             ),
-            (
-                "canRunAsynchronuously",
-                cs.can_run_asynchronuously.map(|b| b.to_string()),
-            ),
+            ("canRunAsynchronuously", opt(cs.can_run_asynchronuously)),
             (
                 "canBeInstantiatedOnlyOncePerProcess",
-                cs.can_be_instantiated_only_once_per_process
-                    .map(|b| b.to_string()),
+                opt(cs.can_be_instantiated_only_once_per_process),
             ),
             (
                 "canNotUseMemoryManagementFunctions",
-                cs.can_not_use_memory_management_functions
-                    .map(|b| b.to_string()),
+                opt(cs.can_not_use_memory_management_functions),
             ),
-            (
-                "canGetAndSetFMUstate",
-                cs.can_get_and_set_fmu_state.map(|b| b.to_string()),
-            ),
-            (
-                "canSerializeFMUstate",
-                cs.can_serialize_fmu_state.map(|b| b.to_string()),
-            ),
+            ("canGetAndSetFMUstate", opt(cs.can_get_and_set_fmu_state)),
+            ("canSerializeFMUstate", opt(cs.can_serialize_fmu_state)),
             (
                 "providesDirectionalDerivative",
-                cs.provides_directional_derivative.map(|b| b.to_string()),
+                opt(cs.provides_directional_derivative),
             ),
         ];
         out.push_str(
             "<h3 id=\"fmu-capabilities\">Capability flags</h3>\n<table>\n<tr><th>flag</th><th>value</th></tr>\n",
         );
         for (flag, value) in flags {
-            let value = value.unwrap_or_else(|| "(not given: false)".to_owned());
+            let value = if value.is_empty() {
+                "(default)".to_owned()
+            } else {
+                value
+            };
             let _ = writeln!(out, "<tr><td><code>{flag}</code></td><td>{value}</td></tr>");
         }
         out.push_str("</table>\n");

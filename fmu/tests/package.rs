@@ -167,52 +167,28 @@ fn a_library_without_the_section_is_refused() {
 
 #[test]
 fn binaries_with_different_descriptions_are_refused() {
+    use Platform::{Linux64, Win64};
     let strut = release_library("oleostrut");
     let airframe = release_library("airframe");
     let dir = TempDir::new("mismatch");
     let output = dir.0.join("x.fmu");
-    let err = package(
-        &request(
-            vec![
-                (Platform::Linux64, strut.clone()),
-                (Platform::Win64, airframe.clone()),
-            ],
-            &output,
-        ),
-        &dir.0,
-    )
-    .unwrap_err();
+    let refused = |binaries: &[(Platform, &PathBuf)]| {
+        let binaries = binaries.iter().map(|(p, b)| (*p, (*b).clone())).collect();
+        let err = package(&request(binaries, &output), &dir.0).unwrap_err();
+        assert!(!output.exists());
+        err
+    };
+
+    let err = refused(&[(Linux64, &strut), (Win64, &airframe)]);
     assert!(err.contains("carry different model descriptions"), "{err}");
     assert!(err.contains(&strut.display().to_string()), "{err}");
     assert!(err.contains(&airframe.display().to_string()), "{err}");
-    assert!(!output.exists());
 
-    // The same description, but a library of the wrong platform.
-    let err = package(
-        &request(
-            vec![
-                (Platform::Linux64, strut.clone()),
-                (Platform::Win64, strut.clone()),
-            ],
-            &output,
-        ),
-        &dir.0,
-    )
-    .unwrap_err();
+    // The same description, but a library of the wrong platform, or twice the same platform.
+    let err = refused(&[(Linux64, &strut), (Win64, &strut)]);
     assert!(err.contains("not one for win64"), "{err}");
-    let err = package(
-        &request(
-            vec![
-                (Platform::Linux64, strut.clone()),
-                (Platform::Linux64, strut),
-            ],
-            &output,
-        ),
-        &dir.0,
-    )
-    .unwrap_err();
+    let err = refused(&[(Linux64, &strut), (Linux64, &strut)]);
     assert!(err.contains("two binaries given for linux64"), "{err}");
-    assert!(!output.exists());
 }
 
 #[test]
