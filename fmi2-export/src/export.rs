@@ -19,9 +19,11 @@ macro_rules! export_fmi2 {
             type Model = $model;
 
             // The model description travels inside the library, in a named link section that
-            // the packager reads (`fmu/`): no exported symbol (only fmi2* are exported), and
-            // `#[used]` keeps it through LTO and `--gc-sections` / `-dead_strip`. PE section
-            // names are at most 8 bytes; Mach-O needs segment and section.
+            // the packager reads (`fmu/`); a private static, so not exported (only fmi2* are).
+            // Nothing references it: `#[used]` keeps it through LTO and the linker's garbage
+            // collection (SHF_GNU_RETAIN on ELF, no_dead_strip on Mach-O; on PE a named section
+            // is not COMDAT, which /OPT:REF never drops). PE names are at most 8 bytes; Mach-O
+            // names a segment too. Checked: rust-lld, zig's lld (glibc 2.17, windows-gnu, macOS).
             const MODEL_DESCRIPTION_LEN: usize =
                 include_bytes!(concat!(env!("OUT_DIR"), "/modelDescription.xml")).len();
             #[used]
