@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The airframe co-simulation: builds OleoStrut.fmu, OleoStrutI.fmu (OleoStrut with Integer-typed
 # enumerations, for Ecos) and Airframe.fmu, writes and validates the SSP 1.0 packages of
-# ssp/scenarios.py into target/ssp, then
-#   scripts/cosim.sh [--quick] [--scenario NAME]   runs the example (Ecos + FMPy, plots in target/cosim)
+# python/oleostrut/ssp/system.py into target/ssp (`oleostrut ssp`), then
+#   scripts/cosim.sh [--quick] [--scenario NAME]   runs `oleostrut cosim` (Ecos + FMPy, plots in target/cosim)
 #   scripts/cosim.sh --test                        runs the co-simulation tests (tests/cosim, pytest)
-# Installs what it needs: scripts/setup.sh (libclang, .venv), Debian's libtbb12 and ecospy.
+# Installs what it needs: scripts/setup.sh (libclang, .venv with ecospy), Debian's libtbb12.
 set -euo pipefail
 # shellcheck source=scripts/lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -22,10 +22,6 @@ if ! dpkg-query -W -f='${Status}\n' libtbb12 2>/dev/null | grep -q '^install ok 
     log="$("${sudo[@]}" apt-get install -y -qq --no-install-recommends -o Dpkg::Use-Pty=0 libtbb12 2>&1)" ||
         { echo "$log" >&2; die "apt-get install libtbb12 failed"; }
 fi
-if ! "$VENV/bin/python" -c 'import ecospy' >/dev/null 2>&1; then
-    say "installing cosim/requirements.txt into .venv"
-    PIP_NO_INPUT=1 "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r cosim/requirements.txt
-fi
 
 say "cargo build --release -p oleostrut -p airframe -p oleostrut-fmu"
 cargo build --release -q -p oleostrut -p airframe -p oleostrut-fmu
@@ -37,7 +33,7 @@ bash scripts/build-fmu.sh >/dev/null # OleoStrut.fmu, with the portable binary i
 ./target/release/package-fmu --model oleostrut-integer \
     --library "$ROOT/target/ecos/release/liboleostrut_ecos.so" >/dev/null
 say "writing and validating the SSP packages (target/ssp)"
-"$VENV/bin/python" ssp/build_ssp.py
+"$VENV/bin/oleostrut" ssp
 
 if [ "${1:-}" = --test ]; then
     shift
@@ -45,4 +41,4 @@ if [ "${1:-}" = --test ]; then
     exec "$VENV/bin/python" -m pytest tests/cosim -q "$@"
 fi
 say "running the example (Ecos and FMPy)"
-exec "$VENV/bin/python" cosim/example.py "$@"
+exec "$VENV/bin/oleostrut" cosim "$@"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: build and package OleoStrut.fmu, validate it with FMPy, simulate the default landing
 # (MODEL.md 8.2) through FMPy, print its figures and write out/landing.png and out/landing.csv.
-# Extra arguments go to examples/landing.py (e.g. --set lift_fraction=1).
+# Extra arguments go to `oleostrut landing` (python/oleostrut/landing.py; e.g. --set lift_fraction=1).
 set -euo pipefail
 # shellcheck source=scripts/lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -17,4 +17,4 @@ echo "$report"
 [ "$report" = "No problems found." ] || die "fmpy validate reported problems"
 
 say "simulating the default landing"
-"$VENV/bin/python" examples/landing.py --fmu "$FMU" --out "$ROOT/out" "$@"
+"$VENV/bin/oleostrut" landing --fmu "$FMU" --out "$ROOT/out" "$@"

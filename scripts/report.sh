@@ -3,7 +3,7 @@
 # transmissibility for the single- and the double-stage strut, plus the checks against closed forms.
 # Writes the report folder out/report/ (summary.md, summary.html, PNGs, CSV tables, metrics.json,
 # time series) and the FMI cross-check artefacts of the default experiment in target/fmu/crosscheck/.
-# Extra arguments go to `python -m oleostrut_studies` (studies/oleostrut_studies/cli.py), e.g.
+# Extra arguments go to `oleostrut report` (python/oleostrut/studies/cli.py), e.g.
 #   bash scripts/report.sh --quick
 #   bash scripts/report.sh --studies landing,bump --configs double --set gas.primary.pressure=4e6
 #   bash scripts/report.sh --out /tmp/report --fmu path/to/OleoStrut.fmu
@@ -19,5 +19,5 @@ for arg in "$@"; do
 done
 [ -n "${given_fmu:-}" ] || bash scripts/build-fmu.sh >/dev/null
 
-say "python -m oleostrut_studies $*"
-PYTHONPATH="$ROOT/studies${PYTHONPATH:+:$PYTHONPATH}" "$VENV/bin/python" -m oleostrut_studies "$@"
+say "oleostrut report $*"
+"$VENV/bin/oleostrut" report "$@"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what building and testing OleoStrut needs, on a fresh Debian 12 machine or an old one:
 #   - libclang for bindgen (apt-get; `apt-get update` only when a package is missing),
-#   - .venv with the pinned Python packages of requirements.txt (skipped when its stamp matches),
+#   - .venv with the pinned Python packages of requirements.txt and the `oleostrut` package of
+#     pyproject.toml in editable mode (skipped when its stamp matches),
 #   - checks that cargo is there (the Rust toolchain is not installed by this script).
 # Usage: setup.sh [--system | --python]   (default: both)
 # Idempotent and quiet: a second run does no network access and takes well under a second.
@@ -39,19 +40,26 @@ setup_system() {
 
 setup_python() {
     local python="${PYTHON:-python3}" req="$ROOT/requirements.txt" stamp="$VENV/.requirements.stamp"
+    local project="$ROOT/pyproject.toml"
     local version='import sys; print(sys.version.split()[0])' want
     command -v "$python" >/dev/null 2>&1 || die "$python not found (Python 3.11 is expected)"
-    # The stamp ties the venv to both the pins and the interpreter that made it.
-    want="$(sha256sum "$req" | cut -d' ' -f1) $("$python" -c "$version")"
+    # The stamp ties the venv to the pins, the package's pyproject.toml and the interpreter.
+    want="$(sha256sum "$req" | cut -d' ' -f1) $(sha256sum "$project" | cut -d' ' -f1) $("$python" -c "$version")"
     [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] && "$VENV/bin/python" -c '' 2>/dev/null && return 0
 
     # A venv of another interpreter (or a broken one) is rebuilt rather than patched.
-    if [ -d "$VENV" ] && [ "$("$VENV/bin/python" -c "$version" 2>/dev/null)" != "${want#* }" ]; then
+    if [ -d "$VENV" ] && [ "$("$VENV/bin/python" -c "$version" 2>/dev/null)" != "${want##* }" ]; then
         rm -rf "$VENV"
     fi
     [ -x "$VENV/bin/python" ] || { say "creating $VENV"; "$python" -m venv "$VENV"; }
     say "installing Python packages from requirements.txt into .venv"
     PIP_NO_INPUT=1 "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r "$req"
+    # The package in editable mode: python/oleostrut is imported from the worktree, and the
+    # `oleostrut` command is put in .venv/bin. --no-deps: the environment is requirements.txt's;
+    # --no-build-isolation: setuptools comes from the pins, nothing is downloaded for the build.
+    say "installing the oleostrut package (editable) into .venv"
+    PIP_NO_INPUT=1 "$VENV/bin/python" -m pip install -q --disable-pip-version-check \
+        --no-deps --no-build-isolation -e "$ROOT"
     echo "$want" >"$stamp"
 }
 

@@ -21,8 +21,8 @@ cargo test --workspace --release || failed+=("cargo test")
 if [ "$built" = yes ]; then
     say "pytest tests/python"
     "$VENV/bin/python" -m pytest tests/python -q || failed+=("pytest")
-    say "pytest studies/tests"
-    "$VENV/bin/python" -m pytest studies/tests -q || failed+=("pytest studies")
+    say "pytest tests/studies"
+    "$VENV/bin/python" -m pytest tests/studies -q || failed+=("pytest studies")
     say "portability: the packaged binary needs glibc <= 2.17 and only basic system libraries"
     bash scripts/portable.sh --check "$FMU" || failed+=("portability")
     say "memory: the FMPy tests and a fuzz run under valgrind"

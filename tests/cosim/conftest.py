@@ -2,27 +2,23 @@
 scripts/cosim.sh builds before it runs pytest."""
 
 import os
-import sys
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path[:0] = [os.path.join(ROOT, "cosim"), os.path.join(ROOT, "ssp")]
-FMU_DIR = os.path.join(ROOT, "target", "fmu")
-SSP_DIR = os.path.join(ROOT, "target", "ssp")
+from oleostrut import paths
 
 
 def _need(path):
     if not os.path.exists(path):
-        pytest.fail("%s is missing: run scripts/cosim.sh --test" % os.path.relpath(path, ROOT))
+        pytest.fail("%s is missing: run scripts/cosim.sh --test" % os.path.relpath(path, paths.ROOT))
     return path
 
 
 @pytest.fixture(scope="session")
 def fmu():
-    return lambda name: _need(os.path.join(FMU_DIR, name))
+    return lambda name: _need(os.path.join(paths.FMU_DIR, name))
 
 
 @pytest.fixture(scope="session")
 def ssp():
-    return lambda name: _need(os.path.join(SSP_DIR, name + ".ssp"))
+    return lambda name: _need(os.path.join(paths.SSP_DIR, name + ".ssp"))

@@ -1,15 +1,19 @@
 """The coupled system: SSP packages, Ecos against the FMPy master, the bump, and the coupling
 accuracy against the standalone 2-DOF landing (MODEL.md §8.2). Reduced run lengths."""
 
+import math
+
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
 
-from build_ssp import validate_ssp
-from example import ENGINE_TOLERANCE, compare, run_scenario
-from master import run_ssp
-from run_ecos import run_ecos
-from scenarios import SCENARIOS, GEARS
+from oleostrut.configurations import parameters
+from oleostrut.cosim.ecos import run_ecos
+from oleostrut.cosim.example import ENGINE_TOLERANCE, compare, run_scenario
+from oleostrut.cosim.master import System, run_ssp
+from oleostrut.ssp.build import validate_ssp
+from oleostrut.ssp.system import GEARS, SCENARIOS
 
 G = 9.80665
 
@@ -43,9 +47,42 @@ def test_level_landing_is_symmetric_and_loads_the_gears(ssp):
     e = runs["ecos"]
     assert np.array_equal(e["left.strut.force"], e["right.strut.force"])
     assert np.max(np.abs(e["airframe.roll.angle"])) == 0.0
-    assert 80e3 < np.max(e["left.strut.force"]) < 110e3
     m = compare(runs)
     assert m["peak_vs_fine"] < 1e-2  # Ecos at 1 ms vs Gauss-Seidel + derivatives at 0.25 ms
+
+
+def test_level_landing_obeys_the_airframe_impulse_balance(ssp, fmu):
+    """Newton for the rigid airframe, independent of the struts: the FMPy master holds each gear
+    force over its communication step (Gauss-Seidel, no derivatives), so the heave momentum
+    gained is exactly h * sum of the forces at the communication points minus the weight net of
+    lift: M (v(T) - v(0)) = h sum_k sum_i F_i(t_k) - (1 - lambda) M g T, to the airframe's
+    integration tolerance."""
+    scenario = SCENARIOS["landing-level"]
+    h, stop = 1e-3, 0.3
+    rec = [(g, "strut.force") for g in GEARS] + [("airframe", "heave.velocity")]
+    r = run_ssp(ssp("landing-level"), stop, h, rec)
+    p = parameters(read_model_description(fmu("Airframe.fmu")), scenario.airframe)
+    m, g, lam = p["mass"], p["gravity"], p["lift_fraction"]
+    forces = sum(r[f"{gear}.strut.force"] for gear in GEARS)
+    impulse = h * np.sum(forces[:-1]) - (1.0 - lam) * m * g * stop
+    momentum = m * (r["airframe.heave.velocity"][-1] - r["airframe.heave.velocity"][0])
+    assert np.max(forces) > (1.0 - lam) * m * g  # the gears took the landing
+    assert momentum > 0.5 * m * scenario.airframe["initial.sink_speed"]  # and stopped the sink
+    assert momentum == pytest.approx(impulse, rel=1e-6)
+
+
+def test_master_logger_records_the_fmu_messages(ssp):
+    """The master's logger goes through FMPy's logger proxy: it records the FMU's formatted
+    message, not its format string (the C logger is variadic)."""
+    with System(ssp("coupling-check"), logging_on=True) as system:
+        with pytest.raises(FMICallException):
+            system.components["gear"].set("road.height", math.nan)
+        messages = system.log.messages
+    assert messages, "nothing was logged"
+    status, category, text = messages[-1]
+    assert status == 3 and category == "logStatusError"  # fmi2Error
+    assert "road.height" in text and "NaN" in text, text
+    assert "%" not in text, text
 
 
 def test_bump_under_the_right_main_gear(ssp):

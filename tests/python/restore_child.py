@@ -12,18 +12,18 @@ import sys
 
 import fmpy
 
-import fmu_driver
+from oleostrut import fmu
 
 
 def main(unzipdir, state_file, k0, k1, out_file):
     md = fmpy.read_model_description(unzipdir)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    slave = fmu_driver.open_slave(unzipdir, md, name="restored")
+    slave = fmu.open_slave(unzipdir, md, name="restored")
     with open(state_file, "rb") as f:
         state = slave.deSerializeFMUstate(f.read())
     slave.setFMUstate(state)
     slave.freeFMUstate(state)
-    rows = fmu_driver.run_steps(slave, int(k0), int(k1), [vr["strut.force"], vr["strut.stroke"]])
+    rows = fmu.run_steps(slave, int(k0), int(k1), [vr["strut.force"], vr["strut.stroke"]])
     with open(out_file, "wb") as f:
         for row in rows:
             f.write(struct.pack("<2d", *row))

@@ -9,7 +9,7 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2Error
 
-import fmu_driver
+from oleostrut import fmu
 
 UNKNOWN_VR = 999_999
 
@@ -23,8 +23,8 @@ def vr(variables):
 def pair(unzipdir, model_description):
     """Two instances on the same landing: one is fed errors, the other is the reference."""
     messages = []
-    victim = fmu_driver.open_slave(unzipdir, model_description, name="victim", messages=messages)
-    reference = fmu_driver.open_slave(unzipdir, model_description, name="reference")
+    victim = fmu.open_slave(unzipdir, model_description, name="victim", messages=messages)
+    reference = fmu.open_slave(unzipdir, model_description, name="reference")
     yield victim, reference, messages
     for s in (victim, reference):
         s.terminate()
@@ -35,8 +35,8 @@ def pair(unzipdir, model_description):
 def test_non_finite_road_height_is_refused_and_the_state_kept(pair, vr, bad):
     victim, reference, messages = pair
     outputs = [vr["strut.force"], vr["strut.stroke"], vr["tire.force"]]
-    fmu_driver.run_steps(victim, 0, 100, [])
-    fmu_driver.run_steps(reference, 0, 100, [])
+    fmu.run_steps(victim, 0, 100, [])
+    fmu.run_steps(reference, 0, 100, [])
 
     with pytest.raises(FMICallException) as info:
         victim.setReal([vr["road.height"]], [bad])
@@ -45,7 +45,7 @@ def test_non_finite_road_height_is_refused_and_the_state_kept(pair, vr, bad):
     assert victim.getReal([vr["road.height"]]) == [0.0]
 
     # The victim continues exactly like the instance that never saw the bad value.
-    assert fmu_driver.run_steps(victim, 100, 200, outputs) == fmu_driver.run_steps(reference, 100, 200, outputs)
+    assert fmu.run_steps(victim, 100, 200, outputs) == fmu.run_steps(reference, 100, 200, outputs)
 
 
 def test_unknown_value_reference_raises(pair):
@@ -57,7 +57,7 @@ def test_unknown_value_reference_raises(pair):
         victim.setReal([UNKNOWN_VR], [1.0])
     assert info.value.status == fmi2Error
     assert any(status == fmi2Error for status, _, _ in messages), messages
-    fmu_driver.run_steps(victim, 0, 10, [])  # still usable
+    fmu.run_steps(victim, 0, 10, [])  # still usable
 
 
 def test_setting_an_output_raises(pair, vr):
@@ -70,12 +70,12 @@ def test_setting_an_output_raises(pair, vr):
 def test_bad_communication_step_raises_and_the_state_is_kept(pair, vr):
     victim, reference, _ = pair
     outputs = [vr["strut.force"], vr["strut.stroke"]]
-    fmu_driver.run_steps(victim, 0, 50, [])
-    fmu_driver.run_steps(reference, 0, 50, [])
-    t = 50 * fmu_driver.STEP
+    fmu.run_steps(victim, 0, 50, [])
+    fmu.run_steps(reference, 0, 50, [])
+    t = 50 * fmu.STEP
     for h in (0.0, -1e-3, math.nan):
         with pytest.raises(FMICallException):
             victim.doStep(currentCommunicationPoint=t, communicationStepSize=h)
     with pytest.raises(FMICallException):  # not the instance's time
         victim.doStep(currentCommunicationPoint=t + 0.1, communicationStepSize=1e-3)
-    assert fmu_driver.run_steps(victim, 50, 100, outputs) == fmu_driver.run_steps(reference, 50, 100, outputs)
+    assert fmu.run_steps(victim, 50, 100, outputs) == fmu.run_steps(reference, 50, 100, outputs)

@@ -13,7 +13,7 @@ import pytest
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2Error
 
-import fmu_driver
+from oleostrut import fmu
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 # Save at k h, continue to K_END h (h = 1 ms): in the rebound (0.3 s, the wheel leaves the ground
@@ -34,8 +34,8 @@ def vr(variables):
 @pytest.fixture
 def landing_at_save(unzipdir, model_description):
     """An instance run through the landing to t = 0.3 s."""
-    slave = fmu_driver.open_slave(unzipdir, model_description, name="original")
-    fmu_driver.run_steps(slave, 0, K_SAVE, [])
+    slave = fmu.open_slave(unzipdir, model_description, name="original")
+    fmu.run_steps(slave, 0, K_SAVE, [])
     yield slave
     slave.terminate()
     slave.freeInstance()
@@ -44,8 +44,8 @@ def landing_at_save(unzipdir, model_description):
 @pytest.mark.parametrize("k_save,k_end", WINDOWS, ids=[f"{a}ms-{b}ms" for a, b in WINDOWS])
 def test_serialized_state_continues_bitwise_in_a_fresh_process(unzipdir, model_description, vr, tmp_path,
                                                                k_save, k_end):
-    slave = fmu_driver.open_slave(unzipdir, model_description, name="original")
-    fmu_driver.run_steps(slave, 0, k_save, [])
+    slave = fmu.open_slave(unzipdir, model_description, name="original")
+    fmu.run_steps(slave, 0, k_save, [])
     outputs = [vr["strut.force"], vr["strut.stroke"]]
     state = slave.getFMUstate()
     blob = slave.serializeFMUstate(state)
@@ -53,7 +53,7 @@ def test_serialized_state_continues_bitwise_in_a_fresh_process(unzipdir, model_d
     state_file, out_file = tmp_path / "state.bin", tmp_path / "child.bin"
     state_file.write_bytes(blob)
 
-    expected = to_bytes(fmu_driver.run_steps(slave, k_save, k_end, outputs))
+    expected = to_bytes(fmu.run_steps(slave, k_save, k_end, outputs))
     slave.terminate()
     slave.freeInstance()
     subprocess.run([sys.executable, os.path.join(HERE, "restore_child.py"), unzipdir, str(state_file),
@@ -75,10 +75,10 @@ def test_state_round_trip_in_the_same_instance(landing_at_save, vr):
     slave = landing_at_save
     outputs = [vr["strut.force"], vr["strut.stroke"]]
     state = slave.deSerializeFMUstate(slave.serializeFMUstate(slave.getFMUstate()))
-    first = to_bytes(fmu_driver.run_steps(slave, K_SAVE, K_SAVE + 50, outputs))
+    first = to_bytes(fmu.run_steps(slave, K_SAVE, K_SAVE + 50, outputs))
     slave.setFMUstate(state)
     slave.freeFMUstate(state)
-    again = to_bytes(fmu_driver.run_steps(slave, K_SAVE, K_SAVE + 50, outputs))
+    again = to_bytes(fmu.run_steps(slave, K_SAVE, K_SAVE + 50, outputs))
     assert first == again
 
 
@@ -115,4 +115,4 @@ def test_bad_blobs_are_refused_and_the_instance_goes_on(landing_at_save, model_d
         assert info.value.status == fmi2Error, what
     # Nothing was changed by the refused blobs, and the instance still steps.
     assert slave.getReal([vr["strut.force"]]) == before
-    fmu_driver.run_steps(slave, K_SAVE, K_SAVE + 10, [])
+    fmu.run_steps(slave, K_SAVE, K_SAVE + 10, [])

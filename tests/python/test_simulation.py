@@ -1,5 +1,7 @@
 """simulate_fmu of OleoStrut.fmu: the default landing (MODEL.md §8.2), its independence of the
-communication step, the single-stage configuration, and the semi-prepared bump (§8.3)."""
+communication step, the single-stage configuration, and the semi-prepared bump (§8.3). The
+peaks themselves are checked against the committed reference (test_reference.py); here the
+checks are physical laws the outputs must obey (Newton, the gas law, energy, equilibrium)."""
 
 from __future__ import annotations
 
@@ -7,13 +9,8 @@ import fmpy
 import numpy as np
 import pytest
 
-import oleostrut_metrics as om
-
-SINGLE_STAGE = {
-    "gas.primary.volume": 1.6084954386379742e-3,
-    "gas.primary.pressure": 1927750.997056718,
-    "gas.secondary.volume": 0.0,
-}
+from oleostrut import configurations, metrics, roads
+from oleostrut.configurations import SINGLE_STAGE
 
 
 def simulate(unzipdir, output_interval=1e-3, **kwargs):
@@ -29,7 +26,7 @@ def landing(unzipdir):
 
 @pytest.fixture(scope="module")
 def landing_metrics(landing, params):
-    return om.landing_metrics(landing, params)
+    return metrics.landing_metrics(landing, params)
 
 
 def test_landing_runs_the_default_experiment(landing):
@@ -49,16 +46,17 @@ def test_landing_starts_at_touchdown(landing, params):
     assert first["strut.stroke"] <= 0.0  # on the top-out stop, in-air equilibrium
 
 
-def test_landing_peaks_are_physical(landing_metrics, params):
-    m = landing_metrics
-    assert 0.1 < m.stroke_peak < 0.3, m
-    assert 30e3 < m.force_peak < 200e3, m
-    assert 0.05 < m.t_pk < 0.5, m
-    assert m.load_factor_peak == pytest.approx(m.force_peak / (params["upper.mass"] * params["gravity"]))
-    # Paper eq. 8: 0.5 for a square-wave strut that absorbs only the kinetic energy; the paper
-    # reports 0.4685, this design about 0.53 (the lifted weight's potential energy adds to it).
-    assert 0.2 < m.ratio < 0.6, m
-    assert 0.3 < m.efficiency <= 1.0, m
+def test_landing_upper_acceleration_is_the_derivative_of_its_velocity(landing):
+    """upper.acceleration against central differences of upper.velocity on the 1 ms grid,
+    away from the instants where the force jumps (touchdown, tyre lift-off and contact)."""
+    t, v, a = landing["time"], landing["upper.velocity"], landing["upper.acceleration"]
+    dvdt = (v[2:] - v[:-2]) / (t[2:] - t[:-2])
+    mid = a[1:-1]
+    # Smooth where the acceleration changes little over the two steps of the difference.
+    smooth = np.abs(a[2:] - a[:-2]) < 0.02 * np.max(np.abs(a))
+    assert smooth.sum() > 0.9 * smooth.size
+    err = np.max(np.abs(dvdt - mid)[smooth])
+    assert err < 1e-2 * np.max(np.abs(a)), err
 
 
 def test_landing_load_factor_output_matches_strut_force(landing, params):
@@ -66,16 +64,27 @@ def test_landing_load_factor_output_matches_strut_force(landing, params):
     assert np.allclose(landing["load_factor"], expected, rtol=1e-12, atol=1e-12)
 
 
-def test_landing_force_components_add_up(landing):
-    parts = sum(landing[n] for n in ("strut.gas_force", "strut.hydraulic_force",
-                                      "strut.friction_force", "strut.stop_force"))
-    assert np.allclose(parts, landing["strut.force"], rtol=1e-12, atol=1e-6)
+def test_landing_gas_force_follows_the_polytropic_law(landing, params):
+    """strut.gas_force from the stroke alone, with the gas law written out here (MODEL.md §4):
+    primary stage p V1^n = p10 V10^n with V1 = V10 - A s; after break-over both charges at one
+    pressure, p^(1/n) (V10 + V20 - A s) = p10^(1/n) V10 + p20^(1/n) V20."""
+    n, a = params["gas.polytropic_exponent"], params["strut.area_pneumatic"]
+    v10, p10 = params["gas.primary.volume"], params["gas.primary.pressure"]
+    v20, p20 = params["gas.secondary.volume"], params["gas.secondary.pressure"]
+    s = landing["strut.stroke"]
+    p1 = p10 * (v10 / np.maximum(v10 - a * s, 1e-3 * v10)) ** n  # (stage 2 masks the clip)
+    p2 = ((p10 ** (1 / n) * v10 + p20 ** (1 / n) * v20) / (v10 + v20 - a * s)) ** n
+    p = np.where(landing["gas.secondary_active"], p2, p1)
+    assert np.any(landing["gas.secondary_active"])  # both branches are exercised
+    assert np.allclose(landing["gas.pressure"], p, rtol=1e-9, atol=0)
+    f = (p - params["ambient_pressure"]) * a
+    assert np.allclose(landing["strut.gas_force"], f, rtol=1e-9, atol=1e-6)
 
 
 def test_landing_energy_balance_closes(landing_metrics):
     # MODEL.md §7: below 1e-5 of the touchdown kinetic energy at the default tolerance 1e-6.
     m = landing_metrics
-    assert m.energy_error_max < 1e-5 * m.kinetic_energy, m.energy_error_max
+    assert m["energy_error_max"] < 1e-5 * m["kinetic_energy"], m["energy_error_max"]
 
 
 def test_landing_obeys_newton_for_the_upper_mass(landing, params):
@@ -113,7 +122,7 @@ def test_landing_does_not_depend_on_the_communication_step(unzipdir, landing_met
     assert fine_at_coarse.size == coarse.size
     assert np.allclose(fine_at_coarse["time"], coarse["time"], rtol=0, atol=1e-9)
     diff = np.max(np.abs(fine_at_coarse["strut.force"] - coarse["strut.force"]))
-    assert diff < 1e-4 * landing_metrics.force_peak, f"max |dF| = {diff} N"
+    assert diff < 1e-4 * landing_metrics["force_peak"], f"max |dF| = {diff} N"
 
 
 def test_single_stage_configuration(unzipdir, model_description):
@@ -123,21 +132,21 @@ def test_single_stage_configuration(unzipdir, model_description):
     assert not np.any(result["gas.secondary_active"])
     # MODEL.md §9: the single-stage strut's static stroke is 0.220 m (double stage: 0.070 m).
     assert result["strut.static_stroke"][-1] == pytest.approx(0.220, abs=2e-3)
-    m = om.energy_error_max(result)
-    p = om.parameters(model_description, SINGLE_STAGE)
+    m = metrics.energy_error_max(result)
+    p = configurations.parameters(model_description, SINGLE_STAGE)
     assert m < 1e-5 * 0.5 * p["upper.mass"] * p["initial.sink_speed"] ** 2
 
 
 # --- MODEL.md §8.3: semi-prepared bump from static equilibrium, no lift --------------------------
 
-BUMP = om.BUMP_SEMI_PREPARED
-BUMP_END = BUMP["t0"] + BUMP["length"] / BUMP["speed"]
+BUMP = roads.SEMI_PREPARED
+BUMP_END = BUMP.t0 + BUMP.duration
 BUMP_STOP = 3.0  # MODEL.md §8.3: the run ends at 3 s; at 1.5 s the heave motion still rings.
 
 
 @pytest.fixture(scope="module")
 def bump(unzipdir, variables):
-    table = om.bump_input(**BUMP, t_end=BUMP_STOP)
+    table = roads.input_table(BUMP, t_end=BUMP_STOP)
     # Outputs plus the calculated parameters (strut.static_stroke), which FMPy does not record by default.
     names = [n for n, v in variables.items() if v.causality in ("output", "calculatedParameter")]
     return simulate(unzipdir, stop_time=BUMP_STOP, input=table, output=names,
@@ -146,7 +155,7 @@ def bump(unzipdir, variables):
 
 def test_bump_starts_in_static_equilibrium(bump, params):
     weight = params["upper.mass"] * params["gravity"]
-    before = bump[bump["time"] < BUMP["t0"]]
+    before = bump[bump["time"] < BUMP.t0]
     assert before["strut.force"][0] == pytest.approx(weight, rel=1e-9)
     assert before["strut.stroke"][0] == pytest.approx(bump["strut.static_stroke"][0], abs=1e-9)
     # ... and stays there to the integration tolerance until the bump.
@@ -155,22 +164,30 @@ def test_bump_starts_in_static_equilibrium(bump, params):
     assert np.allclose(before["upper.velocity"], 0.0, atol=1e-5)
 
 
-def test_bump_loads_the_strut_while_the_wheel_is_on_it(bump, params):
-    weight = params["upper.mass"] * params["gravity"]
-    t = bump["time"]
-    on = (t >= BUMP["t0"]) & (t <= BUMP_END)
-    t_tire_peak = t[np.argmax(bump["tire.force"])]
-    assert BUMP["t0"] <= t_tire_peak <= BUMP_END, t_tire_peak
-    increment = (bump["strut.force"][on] - weight) / weight
-    assert increment.max() > 0.05, increment.max()  # Delta N of MODEL.md §8.3
-    # The road drove the wheel up: the strut compressed beyond its static stroke.
-    assert bump["strut.stroke"][on].max() > bump["strut.static_stroke"][0] + 1e-3
+def test_bump_tyre_deflection_follows_the_road(bump, params):
+    """tire.deflection = z_r - y_L (MODEL.md §12) with the road written out here: the bump's
+    analytic height at the output times. The FMU sees simulate_fmu's sampled road (height and
+    rate set at each communication point, extrapolated over the step), which differs from the
+    analytic one by the Taylor remainder of one step, (1/2) max|z''| h^2 = 12.7 um here."""
+    z, _, zdd = BUMP.profile(bump["time"])
+    h = 1e-3
+    assert np.max(z) == pytest.approx(BUMP.height, rel=1e-4)  # the bump is in the run
+    bound = 0.5 * np.max(np.abs(zdd)) * h**2 * 1.01 + 1e-9
+    err = np.max(np.abs(bump["tire.deflection"] - (z - bump["lower.position"])))
+    assert err <= bound, (err, bound)
+    # In contact the tyre force is the spring-damper's, k_t delta + c_t delta_dot >= 0.
+    on = bump["tire.in_contact"]
+    k_t = params["tire.stiffness"]
+    assert np.all(bump["tire.force"][on] >= 0.0)
+    assert np.all(bump["tire.force"][~on] == 0.0)
+    # The spring part alone, where the tyre's deflection rate is small (the damper is 1e3 N s/m).
+    assert np.corrcoef(bump["tire.force"][on], k_t * bump["tire.deflection"][on])[0, 1] > 0.999
 
 
 def test_bump_returns_to_static_equilibrium(bump, params):
     weight = params["upper.mass"] * params["gravity"]
     t = bump["time"]
-    during = bump[(t >= BUMP["t0"]) & (t <= BUMP_END + 0.5)]
+    during = bump[(t >= BUMP.t0) & (t <= BUMP_END + 0.5)]
     tail = bump[t >= BUMP_STOP - 0.5]
     swing_during = np.max(np.abs(during["strut.force"] - weight))
     swing_tail = np.max(np.abs(tail["strut.force"] - weight))
@@ -183,6 +200,6 @@ def test_bump_returns_to_static_equilibrium(bump, params):
 
 def test_bump_energy_balance_closes(bump, params):
     # The road does work on the gear; the residual is relative to the potential energy of the bump.
-    scale = params["upper.mass"] * params["gravity"] * BUMP["height"]
-    assert om.energy_error_max(bump) < 1e-5 * scale
+    scale = params["upper.mass"] * params["gravity"] * BUMP.height
+    assert metrics.energy_error_max(bump) < 1e-5 * scale
     assert np.max(np.abs(bump["energy.road_work"])) > 1e-3 * scale  # the road did work
