@@ -53,7 +53,9 @@ def loaded_our_library(xml_path: str) -> bool:
     log = xml_path[: -len(".xml")] + ".log"
     try:
         with open(log, errors="replace") as f:
-            return any("Reading syms from" in line and line.rstrip().endswith(OURS_OBJ) for line in f)
+            return any(
+                "Reading syms from" in line and line.rstrip().endswith(OURS_OBJ) for line in f
+            )
     except OSError:
         return False
 
@@ -93,14 +95,18 @@ def main(directory: str) -> int:
                     ours_lost_bytes += int(error.findtext("xwhat/leakedbytes") or 0)
     background = ", ".join(f"{k} {n}" for k, n in sorted(kinds.items())) or "none"
     print(f"memcheck: {processes} process(es) analysed, {loaded} with our library loaded")
-    print(f"memcheck: all reports (Python and its extensions included): {background}; "
-          f"definitely lost {lost_bytes} bytes in {lost_blocks} blocks")
+    print(
+        f"memcheck: all reports (Python and its extensions included): {background}; "
+        f"definitely lost {lost_bytes} bytes in {lost_blocks} blocks"
+    )
     if loaded == 0:
         print("memcheck: FAILED: no process loaded the FMU binary, so nothing was checked")
         return 1
     if ours:
-        print(f"memcheck: FAILED: {len(ours)} error(s) or definite leak(s) in our library "
-              f"({ours_lost_bytes} bytes definitely lost):")
+        print(
+            f"memcheck: FAILED: {len(ours)} error(s) or definite leak(s) in our library "
+            f"({ours_lost_bytes} bytes definitely lost):"
+        )
         print("\n".join(ours))
         return 1
     print("memcheck: OK: 0 errors and 0 bytes definitely lost in our library")

@@ -11,7 +11,8 @@ from oleostrut import configurations, fmu, paths
 
 @pytest.fixture(scope="session")
 def fmu_path() -> str:
-    """target/fmu/OleoStrut.fmu ($OLEOSTRUT_FMU overrides), built by scripts/build-fmu.sh if missing."""
+    """target/fmu/OleoStrut.fmu ($OLEOSTRUT_FMU overrides), built by scripts/build-fmu.sh if
+    missing."""
     return paths.fmu_path()
 
 

@@ -2,7 +2,7 @@
 
     oleostrut landing    [options]   the default landing: figures, plot, CSV (landing.py)
     oleostrut report     [options]   the paper's studies and their report (studies/cli.py)
-    oleostrut reference  [--write]   check (or rewrite) tests/reference against the FMU (reference.py)
+    oleostrut reference  [--write]   check or rewrite tests/reference (reference.py)
     oleostrut ssp        [options]   write and validate the SSP packages (ssp/build.py)
     oleostrut cosim      [options]   run the SSPs on Ecos and the FMPy master (cosim/example.py)
 

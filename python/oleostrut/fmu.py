@@ -240,7 +240,9 @@ def simulate(model: Model, case, tolerance: float = TOLERANCE) -> RunResult:
     s.instantiate(callbacks=callbacks(messages), loggingOn=False)
     try:
         try:
-            s.setupExperiment(tolerance=tolerance, startTime=float(grid[0]), stopTime=float(grid[-1]))
+            s.setupExperiment(
+                tolerance=tolerance, startTime=float(grid[0]), stopTime=float(grid[-1])
+            )
             s.enterInitializationMode()
             for name, value in start_values.items():
                 set_value(s, v[name], value)

@@ -90,7 +90,10 @@ def parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = parser().parse_args(argv)
     if not os.path.isfile(args.fmu):
-        print(f"error: {args.fmu} not found; build it with: bash scripts/build-fmu.sh", file=sys.stderr)
+        print(
+            f"error: {args.fmu} not found; build it with: bash scripts/build-fmu.sh",
+            file=sys.stderr,
+        )
         return 1
     start_values = dict(configurations.CONFIGS[args.config]) if args.config else {}
     start_values.update(args.start_values)

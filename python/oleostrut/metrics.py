@@ -29,8 +29,10 @@ def energy_error_max(result) -> float:
 
 # -- §8.2 landing --------------------------------------------------------------------------------
 
+
 def landing_metrics(data, params: dict) -> dict:
-    """Figures of a landing over the first compression t <= t_pk = argmax stroke (docs/oleostrut.md §8.2)."""
+    """Figures of a landing over the first compression t <= t_pk = argmax stroke (docs/oleostrut.md
+    §8.2)."""
     m_u, g = params["upper.mass"], params["gravity"]
     lam, v0 = params["lift_fraction"], params["initial.sink_speed"]
     s_max = params["strut.stroke_max"]
@@ -73,7 +75,8 @@ def format_landing(m: dict) -> str:
             f"peak stroke s_pk                {m['stroke_peak'] * 1e3:10.2f} mm",
             f"peak load factor N_pk           {m['load_factor_peak']:10.3f}",
             f"peak deceleration a_pk          {m['accel_peak']:10.2f} m/s2",
-            f"ratio a_pk s_pk / v0^2          {m['ratio']:10.4f}   (paper eq. 8, E_in = M_U v0^2/2)",
+            f"ratio a_pk s_pk / v0^2          {m['ratio']:10.4f}   (paper eq. 8, E_in = M_U "
+            "v0^2/2)",
             f"  with potential energy in E_in {m['ratio_with_potential']:10.4f}",
             f"  with F_pk for M_U a_pk        {m['ratio_force']:10.4f}",
             f"absorber efficiency             {m['efficiency']:10.4f}",
@@ -92,8 +95,10 @@ def write_csv(path, result) -> None:
 
 # -- §8.3 bump -----------------------------------------------------------------------------------
 
+
 def bump_metrics(data, params: dict, t0: float) -> dict:
-    """Peak (and minimum) load-factor increment, stroke range, tyre lift-off (docs/oleostrut.md §8.3)."""
+    """Peak (and minimum) load-factor increment, stroke range, tyre lift-off (docs/oleostrut.md
+    §8.3)."""
     w = params["upper.mass"] * params["gravity"]
     dn = (data["strut.force"] - w) / w
     s = data["strut.stroke"]
@@ -123,8 +128,10 @@ def bump_metrics(data, params: dict, t0: float) -> dict:
 
 # -- §8.4 transmissibility -------------------------------------------------------------------------
 
+
 def sine_windows(frequency: float, settling_periods: int, window_periods: int = 5):
-    """(evaluation window, settling-check window) of docs/oleostrut.md §8.4, as (t_start, t_end) pairs."""
+    """(evaluation window, settling-check window) of docs/oleostrut.md §8.4, as (t_start, t_end)
+    pairs."""
     f, n = frequency, settling_periods
     return (n / f, (n + window_periods) / f), ((n - window_periods) / f, n / f)
 
@@ -134,8 +141,9 @@ def _window(t, a, b):
     return (t >= a - eps) & (t <= b + eps)
 
 
-def transmissibility(data, amplitude: float, frequency: float, settling_periods: int,
-                     window_periods: int = 5) -> dict:
+def transmissibility(
+    data, amplitude: float, frequency: float, settling_periods: int, window_periods: int = 5
+) -> dict:
     """T = (max y_U - min y_U)/(2Z) over [N_s/f, (N_s+5)/f]; the same over the 5 periods before
     as the settling check; plus the jacking (mean stroke), wheel hop and stage of the window."""
     (a, b), (c, d) = sine_windows(frequency, settling_periods, window_periods)
@@ -177,6 +185,7 @@ def transmissibility_peak(rows) -> dict:
 
 # -- checks against closed forms (static stroke, stiffness, break-over, heave frequency) ----------
 
+
 def oscillation_frequency(t, y, t_start: float = 0.0) -> dict:
     """Frequency of a lightly damped free oscillation from its upward crossings of the mean
     (linear interpolation between samples), over t >= t_start."""
@@ -193,8 +202,12 @@ def oscillation_frequency(t, y, t_start: float = 0.0) -> dict:
     if j.size >= 3:
         delta = np.polyfit(np.arange(j.size), np.log(y[j]), 1)[0]
         zeta = float(-delta / math.sqrt(4 * math.pi**2 + delta**2))
-    return {"frequency": float(1.0 / periods.mean()), "periods": int(periods.size),
-            "period_spread": float(periods.std() / periods.mean()), "damping_ratio": zeta}
+    return {
+        "frequency": float(1.0 / periods.mean()),
+        "periods": int(periods.size),
+        "period_spread": float(periods.std() / periods.mean()),
+        "damping_ratio": zeta,
+    }
 
 
 def secant_stiffness(stroke, gas_force) -> float:
@@ -213,8 +226,8 @@ def breakover_from_landing(data, p20: float) -> float:
     j = int(np.argmax(active))  # first stage-2 sample
     if j < 3:
         raise ValueError("too few stage-1 samples before break-over")
-    s = data["strut.stroke"][j - 3: j]
-    p = data["gas.pressure"][j - 3: j]
+    s = data["strut.stroke"][j - 3 : j]
+    p = data["gas.pressure"][j - 3 : j]
     c = np.polyfit(s, p, 2)
     roots = np.roots(c - np.array([0.0, 0.0, p20]))
     roots = roots[np.isreal(roots)].real
@@ -222,13 +235,23 @@ def breakover_from_landing(data, p20: float) -> float:
 
 
 def closed_forms(params: dict) -> dict:
-    """docs/oleostrut.md §4 and §8.1 in closed form: break-over stroke, static stroke, static stiffness and
+    """docs/oleostrut.md §4 and §8.1 in closed form: break-over stroke, static stroke, static
+    stiffness and
     the heave frequency of the static stiffness in series with the tyre (and the 2-DOF linear
     eigenfrequency, which includes the wheel mass)."""
-    n, pa, aa = params["gas.polytropic_exponent"], params["ambient_pressure"], params["strut.area_pneumatic"]
+    n, pa, aa = (
+        params["gas.polytropic_exponent"],
+        params["ambient_pressure"],
+        params["strut.area_pneumatic"],
+    )
     v10, p10 = params["gas.primary.volume"], params["gas.primary.pressure"]
     v20, p20 = params["gas.secondary.volume"], params["gas.secondary.pressure"]
-    m_u, m_l, g, kt = params["upper.mass"], params["lower.mass"], params["gravity"], params["tire.stiffness"]
+    m_u, m_l, g, kt = (
+        params["upper.mass"],
+        params["lower.mass"],
+        params["gravity"],
+        params["tire.stiffness"],
+    )
     s_b = v10 / aa * (1.0 - (p10 / p20) ** (1.0 / n)) if v20 > 0 else math.inf
     p_s = pa + m_u * g / aa
     if v20 > 0 and p_s > p20:

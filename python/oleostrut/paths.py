@@ -19,8 +19,11 @@ def fmu_path(build: bool = True) -> str:
     is missing and ``build``."""
     path = os.environ.get("OLEOSTRUT_FMU") or DEFAULT_FMU
     if build and not os.path.isfile(path):
-        subprocess.run(["bash", os.path.join(ROOT, "scripts", "build-fmu.sh")], check=True,
-                       stdout=subprocess.DEVNULL)
+        subprocess.run(
+            ["bash", os.path.join(ROOT, "scripts", "build-fmu.sh")],
+            check=True,
+            stdout=subprocess.DEVNULL,
+        )
     if not os.path.isfile(path):
         raise FileNotFoundError(f"{path} not found; build it with: bash scripts/build-fmu.sh")
     return path

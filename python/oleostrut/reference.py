@@ -1,7 +1,7 @@
 """``oleostrut reference``: the committed reference results in tests/reference/ (like the
 Reference-FMUs' ``<model>_ref.csv``), checked against the built FMU or rewritten.
 
-    oleostrut reference            simulate, compare with tests/reference/*.csv (exit 1 beyond BOUND)
+    oleostrut reference            compare the FMU with tests/reference/*.csv (exit 1 beyond BOUND)
     oleostrut reference --write    simulate and rewrite tests/reference/*.csv
     oleostrut reference --measure  the FMU's step-size and tolerance error, which BOUND rests on
 
@@ -48,8 +48,16 @@ class Reference:
     start_values: tuple = ()  # (name, value) pairs
 
     def case(self, step: float = 1e-3, outputs=VARIABLES) -> scenarios.Case:
-        return scenarios.Case("reference", "double", self.name, dict(self.start_values),
-                              self.road, self.stop, step, tuple(outputs))
+        return scenarios.Case(
+            "reference",
+            "double",
+            self.name,
+            dict(self.start_values),
+            self.road,
+            self.stop,
+            step,
+            tuple(outputs),
+        )
 
 
 REFERENCES = (
@@ -118,20 +126,25 @@ def measure(model: fmu.Model, stream=sys.stdout) -> dict:
             dev = deviation(base, run)
             worst = max(dev, key=dev.get)
             results[ref.name][what] = dev[worst]
-            print(f"{ref.name}: vs {what:<18} max deviation {dev[worst]:.2e} ({worst})",
-                  file=stream)
+            print(
+                f"{ref.name}: vs {what:<18} max deviation {dev[worst]:.2e} ({worst})", file=stream
+            )
     return results
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="oleostrut reference", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="oleostrut reference",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     ap.add_argument("--fmu", default=paths.DEFAULT_FMU)
     ap.add_argument("--dir", default=paths.REFERENCE_DIR, help="default: tests/reference")
     group = ap.add_mutually_exclusive_group()
     group.add_argument("--write", action="store_true", help="rewrite the reference files")
-    group.add_argument("--measure", action="store_true",
-                       help="measure the FMU's step-size and tolerance error")
+    group.add_argument(
+        "--measure", action="store_true", help="measure the FMU's step-size and tolerance error"
+    )
     return ap
 
 
@@ -160,8 +173,10 @@ def main(argv=None) -> int:
             worst = max(dev, key=dev.get)
             ok = dev[worst] <= BOUND
             status |= not ok
-            print(f"{ref.name}: max deviation {dev[worst]:.2e} of the peak ({worst}), "
-                  f"bound {BOUND:.0e}: {'ok' if ok else 'FAILED'}")
+            print(
+                f"{ref.name}: max deviation {dev[worst]:.2e} of the peak ({worst}), "
+                f"bound {BOUND:.0e}: {'ok' if ok else 'FAILED'}"
+            )
         return int(status)
 
 

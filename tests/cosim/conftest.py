@@ -10,7 +10,7 @@ from oleostrut import paths
 
 def _need(path):
     if not os.path.exists(path):
-        pytest.fail("%s is missing: run scripts/cosim.sh --test" % os.path.relpath(path, paths.ROOT))
+        pytest.fail(f"{os.path.relpath(path, paths.ROOT)} is missing: run scripts/cosim.sh --test")
     return path
 
 

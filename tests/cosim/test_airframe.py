@@ -19,10 +19,10 @@ def test_units_and_structured_names(fmu):
     assert md.variableNamingConvention == "structured"
     names = {v.name: v for v in md.modelVariables}
     for i in (1, 2, 3):
-        assert names["gear[%d].force" % i].causality == "input"
-        assert names["gear[%d].position" % i].unit == "m"
-        assert names["gear[%d].velocity" % i].unit == "m/s"
-        assert names["gear[%d].x" % i].causality == "parameter"
+        assert names[f"gear[{i}].force"].causality == "input"
+        assert names[f"gear[{i}].position"].unit == "m"
+        assert names[f"gear[{i}].velocity"].unit == "m/s"
+        assert names[f"gear[{i}].x"].causality == "parameter"
     assert all(v.unit for v in md.modelVariables if v.type == "Real")
     # Attachment motion has no direct feedthrough (no algebraic loop with the struts).
     outputs = {u.variable.name: u for u in md.outputs}
@@ -31,13 +31,26 @@ def test_units_and_structured_names(fmu):
 
 def test_constant_forces_give_the_closed_form(fmu):
     forces = (2.0e4, 3.0e4, 2.5e4)
-    table = np.array([(0.0,) + forces, (1.0,) + forces],
-                     dtype=[("time", float)] + [("gear[%d].force" % i, float) for i in (1, 2, 3)])
+    table = np.array(
+        [(0.0,) + forces, (1.0,) + forces],
+        dtype=[("time", float)] + [(f"gear[{i}].force", float) for i in (1, 2, 3)],
+    )
     start = {"initial.pitch.angle": 0.02, "initial.roll.rate": 0.1}
-    res = simulate_fmu(fmu("Airframe.fmu"), stop_time=0.2, output_interval=0.01, input=table,
-                       start_values=start,
-                       output=["heave.position", "pitch.angle", "roll.angle", "gear[3].velocity",
-                               "energy.balance_error", "initial.heave"])
+    res = simulate_fmu(
+        fmu("Airframe.fmu"),
+        stop_time=0.2,
+        output_interval=0.01,
+        input=table,
+        start_values=start,
+        output=[
+            "heave.position",
+            "pitch.angle",
+            "roll.angle",
+            "gear[3].velocity",
+            "energy.balance_error",
+            "initial.heave",
+        ],
+    )
     t = res["time"]
     m, iyy, ixx = 8700.0, 45000.0, 8000.0
     x = np.array([3.5, -0.85, -0.85])
@@ -58,8 +71,13 @@ def test_constant_forces_give_the_closed_form(fmu):
 def _slave(path, name="a"):
     md = read_model_description(path)
     from fmpy import extract
-    s = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+
+    s = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(path),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
     return s, {v.name: v.valueReference for v in md.modelVariables}
 
 
@@ -82,6 +100,7 @@ def test_attitude_beyond_the_small_angle_limit_is_discarded(fmu):
     s.enterInitializationMode()
     s.exitInitializationMode()
     from fmpy.fmi1 import FMICallException
+
     t, status = 0.0, 0
     while t < 0.5:
         try:

@@ -28,15 +28,16 @@ def test_oleostrut_integer_is_oleostrut(ssp, fmu):
     holding its inputs at their extrapolation after a step, which this master never reads)."""
     rec = [("gear", "strut.force"), ("gear", "strut.stroke"), ("airframe", "heave.position")]
     a = run_ssp(ssp("coupling-check"), 0.1, 1e-3, rec)
-    b = run_ssp(ssp("coupling-check"), 0.1, 1e-3, rec,
-                replace={"OleoStrutI.fmu": fmu("OleoStrut.fmu")})
+    b = run_ssp(
+        ssp("coupling-check"), 0.1, 1e-3, rec, replace={"OleoStrutI.fmu": fmu("OleoStrut.fmu")}
+    )
     for k, _ in [("gear.strut.force", 0), ("gear.strut.stroke", 0), ("airframe.heave.position", 0)]:
         assert np.array_equal(a[k], b[k]), k
 
 
 @pytest.mark.parametrize("name", ["landing-pitched", "landing-rolled"])
 def test_ecos_and_fmpy_agree(ssp, name):
-    runs = run_scenario(SCENARIOS[name], ssp(name)[:-len(name) - 5], stop_time=0.3, fine=False)
+    runs = run_scenario(SCENARIOS[name], ssp(name)[: -len(name) - 5], stop_time=0.3, fine=False)
     m = compare(runs)
     assert m["engines"] <= ENGINE_TOLERANCE
     assert m["peak"] > 5e4  # the touchdown happened
@@ -108,8 +109,13 @@ T5 = 0.2
 @pytest.fixture(scope="module")
 def standalone(fmu):
     """The standalone 2-DOF landing (§8.2) of the same strut, sampled at 0.125 ms."""
-    r = simulate_fmu(fmu("OleoStrut.fmu"), stop_time=T5, step_size=1.25e-4,
-                     output_interval=1.25e-4, output=["strut.force", "strut.stroke"])
+    r = simulate_fmu(
+        fmu("OleoStrut.fmu"),
+        stop_time=T5,
+        step_size=1.25e-4,
+        output_interval=1.25e-4,
+        output=["strut.force", "strut.stroke"],
+    )
     t_pk = r["time"][np.argmax(r["strut.stroke"])]
     return r["time"], r["strut.force"], t_pk
 
@@ -129,7 +135,7 @@ def test_coupling_reproduces_the_standalone_landing(ssp, standalone):
     e4 = coupling_error(ssp, standalone, 2.5e-4)
     d1 = coupling_error(ssp, standalone, 1e-3, derivatives=True)
     d4 = coupling_error(ssp, standalone, 2.5e-4, derivatives=True)
-    print("coupling error: h=1ms %.2e, 0.25ms %.2e; with derivatives %.2e, %.2e" % (e1, e4, d1, d4))
+    print(f"coupling error: h=1ms {e1:.2e}, 0.25ms {e4:.2e}; with derivatives {d1:.2e}, {d4:.2e}")
     assert e1 < 1e-2  # the stated tolerance at 1 ms macro steps (measured 7.1e-3)
     assert e4 < 0.3 * e1  # first order: 4x smaller step, about 4x smaller error
     assert d1 < 5e-3

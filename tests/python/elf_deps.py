@@ -47,11 +47,13 @@ def dependencies(path: str) -> dict:
     if data[4] != 2 or data[5] != 1:
         raise ElfError(f"{path} is not a 64-bit little-endian ELF file")
     (e_type, e_machine, _, _, e_phoff, _, _, _, e_phentsize, e_phnum) = struct.unpack_from(
-        "<HHIQQQIHHH", data, 16)
+        "<HHIQQQIHHH", data, 16
+    )
     loads, dynamic = [], None
     for i in range(e_phnum):
         p_type, _, p_offset, p_vaddr, _, p_filesz, _, _ = struct.unpack_from(
-            "<IIQQQQQQ", data, e_phoff + i * e_phentsize)
+            "<IIQQQQQQ", data, e_phoff + i * e_phentsize
+        )
         if p_type == PT_LOAD:
             loads.append((p_vaddr, p_offset, p_filesz))
         elif p_type == PT_DYNAMIC:
@@ -73,7 +75,7 @@ def dependencies(path: str) -> dict:
 
     def string(at):
         end = data.index(b"\0", strtab + at)
-        return data[strtab + at:end].decode()
+        return data[strtab + at : end].decode()
 
     versions: dict[str, list[str]] = {}
     if DT_VERNEED in entries:
@@ -130,8 +132,11 @@ def report(path: str) -> str:
     deps = dependencies(path)
     versions = glibc_versions(deps)
     floor = "GLIBC_" + ".".join(map(str, versions[-1])) if versions else "no GLIBC version"
-    lines = [f"{path}:", f"  highest symbol version needed: {floor}",
-             f"  NEEDED: {', '.join(deps['needed'])}"]
+    lines = [
+        f"{path}:",
+        f"  highest symbol version needed: {floor}",
+        f"  NEEDED: {', '.join(deps['needed'])}",
+    ]
     for library, names in deps["versions"].items():
         lines.append(f"  from {library}: {', '.join(sorted(set(names)))}")
     return "\n".join(lines)

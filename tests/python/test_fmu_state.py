@@ -42,8 +42,9 @@ def landing_at_save(unzipdir, model_description):
 
 
 @pytest.mark.parametrize("k_save,k_end", WINDOWS, ids=[f"{a}ms-{b}ms" for a, b in WINDOWS])
-def test_serialized_state_continues_bitwise_in_a_fresh_process(unzipdir, model_description, vr, tmp_path,
-                                                               k_save, k_end):
+def test_serialized_state_continues_bitwise_in_a_fresh_process(
+    unzipdir, model_description, vr, tmp_path, k_save, k_end
+):
     slave = fmu.open_slave(unzipdir, model_description, name="original")
     fmu.run_steps(slave, 0, k_save, [])
     outputs = [vr["strut.force"], vr["strut.stroke"]]
@@ -56,8 +57,20 @@ def test_serialized_state_continues_bitwise_in_a_fresh_process(unzipdir, model_d
     expected = to_bytes(fmu.run_steps(slave, k_save, k_end, outputs))
     slave.terminate()
     slave.freeInstance()
-    subprocess.run([sys.executable, os.path.join(HERE, "restore_child.py"), unzipdir, str(state_file),
-                    str(k_save), str(k_end), str(out_file)], check=True, cwd=HERE, timeout=300)
+    subprocess.run(
+        [
+            sys.executable,
+            os.path.join(HERE, "restore_child.py"),
+            unzipdir,
+            str(state_file),
+            str(k_save),
+            str(k_end),
+            str(out_file),
+        ],
+        check=True,
+        cwd=HERE,
+        timeout=300,
+    )
     got = out_file.read_bytes()
 
     assert len(got) == len(expected) == 16 * (k_end - k_save)

@@ -1,4 +1,5 @@
-"""OleoStrut.fmu as FMPy reads it: validation, variables and units (MODEL.md §12), GUID, experiment."""
+"""OleoStrut.fmu as FMPy reads it: validation, variables and units (MODEL.md §12), GUID,
+experiment."""
 
 from __future__ import annotations
 
@@ -39,20 +40,48 @@ ENUMERATIONS = {
     "coupling": (1, {"standalone": 1, "attachment": 2}),
     "initial.condition": (1, {"touchdown": 1, "static": 2}),
 }
-INPUTS = {"road.height": "m", "road.rate": "m/s", "attachment.position": "m", "attachment.velocity": "m/s"}
+INPUTS = {
+    "road.height": "m",
+    "road.rate": "m/s",
+    "attachment.position": "m",
+    "attachment.velocity": "m/s",
+}
 OUTPUTS = {
-    "strut.force": "N", "strut.stroke": "m", "strut.stroke_rate": "m/s", "strut.gas_force": "N",
-    "strut.hydraulic_force": "N", "strut.friction_force": "N", "strut.stop_force": "N",
-    "gas.pressure": "Pa", "tire.force": "N", "tire.deflection": "m", "upper.position": "m",
-    "upper.velocity": "m/s", "upper.acceleration": "m/s2", "lower.position": "m",
-    "lower.velocity": "m/s", "load_factor": "1", "energy.hydraulic": "J", "energy.friction": "J",
-    "energy.road_work": "J", "energy.balance_error": "J",
+    "strut.force": "N",
+    "strut.stroke": "m",
+    "strut.stroke_rate": "m/s",
+    "strut.gas_force": "N",
+    "strut.hydraulic_force": "N",
+    "strut.friction_force": "N",
+    "strut.stop_force": "N",
+    "gas.pressure": "Pa",
+    "tire.force": "N",
+    "tire.deflection": "m",
+    "upper.position": "m",
+    "upper.velocity": "m/s",
+    "upper.acceleration": "m/s2",
+    "lower.position": "m",
+    "lower.velocity": "m/s",
+    "load_factor": "1",
+    "energy.hydraulic": "J",
+    "energy.friction": "J",
+    "energy.road_work": "J",
+    "energy.balance_error": "J",
 }
 BOOLEAN_OUTPUTS = ["gas.secondary_active", "tire.in_contact"]
-CALCULATED = {"strut.breakover_stroke": "m", "strut.static_stroke": "m", "strut.static_stiffness": "N/m"}
+CALCULATED = {
+    "strut.breakover_stroke": "m",
+    "strut.static_stroke": "m",
+    "strut.static_stiffness": "N/m",
+}
 # Display units that engineers expect (MODEL.md §12: mm, kN, bar, MPa).
-DISPLAY = {"strut.force": ("kN",), "strut.stroke": ("mm",), "gas.pressure": ("MPa", "bar"),
-           "tire.force": ("kN",), "strut.gas_force": ("kN",)}
+DISPLAY = {
+    "strut.force": ("kN",),
+    "strut.stroke": ("mm",),
+    "gas.pressure": ("MPa", "bar"),
+    "tire.force": ("kN",),
+    "strut.gas_force": ("kN",),
+}
 
 
 def test_validate_fmu_finds_no_problems(fmu_path):
@@ -109,7 +138,12 @@ def test_enumerations(variables):
 def test_inputs_outputs_and_calculated_parameters(variables):
     for name, unit in INPUTS.items():
         v = variables[name]
-        assert (v.type, v.causality, v.variability, v.unit) == ("Real", "input", "continuous", unit), name
+        assert (v.type, v.causality, v.variability, v.unit) == (
+            "Real",
+            "input",
+            "continuous",
+            unit,
+        ), name
         assert float(v.start) == 0.0
     for name, unit in OUTPUTS.items():
         v = variables[name]
@@ -119,7 +153,12 @@ def test_inputs_outputs_and_calculated_parameters(variables):
         assert (v.type, v.causality) == ("Boolean", "output"), name
     for name, unit in CALCULATED.items():
         v = variables[name]
-        assert (v.type, v.causality, v.variability, v.unit) == ("Real", "calculatedParameter", FIXED, unit)
+        assert (v.type, v.causality, v.variability, v.unit) == (
+            "Real",
+            "calculatedParameter",
+            FIXED,
+            unit,
+        )
 
 
 def test_units_and_display_units(model_description, variables):
@@ -147,11 +186,15 @@ def test_guid_is_the_one_the_binary_expects(model_description, unzipdir):
     """fmi2Instantiate accepts the GUID of the packaged modelDescription.xml and refuses another."""
     guid = model_description.guid
     assert guid and guid == guid.strip()
-    ok = FMU2Slave(guid=guid, unzipDirectory=unzipdir, modelIdentifier="OleoStrut", instanceName="guid_ok")
+    ok = FMU2Slave(
+        guid=guid, unzipDirectory=unzipdir, modelIdentifier="OleoStrut", instanceName="guid_ok"
+    )
     ok.instantiate()
     ok.freeInstance()
     wrong = guid[:-2] + ("0" if guid[-2] != "0" else "1") + guid[-1]
-    bad = FMU2Slave(guid=wrong, unzipDirectory=unzipdir, modelIdentifier="OleoStrut", instanceName="guid_bad")
+    bad = FMU2Slave(
+        guid=wrong, unzipDirectory=unzipdir, modelIdentifier="OleoStrut", instanceName="guid_bad"
+    )
     with pytest.raises(Exception, match="instantiate"):
         bad.instantiate()
     bad.freeLibrary()

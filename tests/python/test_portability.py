@@ -6,14 +6,12 @@ packages it."""
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
 import zipfile
 
-import pytest
-
 import elf_deps
+import pytest
 
 MAX_GLIBC = (2, 17)
 
@@ -47,10 +45,19 @@ def test_no_problems_at_all(binary):
 @pytest.mark.skipif(shutil.which("readelf") is None, reason="binutils' readelf is not installed")
 def test_readelf_agrees(binary):
     """The pure-Python ELF reader against binutils, where it is installed."""
-    dynamic = subprocess.run(["readelf", "-dW", binary], capture_output=True, text=True, check=True).stdout
-    needed = [line.split("[")[1].split("]")[0] for line in dynamic.splitlines() if "(NEEDED)" in line]
+    dynamic = subprocess.run(
+        ["readelf", "-dW", binary], capture_output=True, text=True, check=True
+    ).stdout
+    needed = [
+        line.split("[")[1].split("]")[0] for line in dynamic.splitlines() if "(NEEDED)" in line
+    ]
     assert needed == elf_deps.dependencies(binary)["needed"]
-    versions = subprocess.run(["readelf", "-VW", binary], capture_output=True, text=True, check=True).stdout
+    versions = subprocess.run(
+        ["readelf", "-VW", binary], capture_output=True, text=True, check=True
+    ).stdout
     names = {w for w in versions.split() if w.startswith("GLIBC_")}
-    ours = {"GLIBC_" + ".".join(map(str, v)) for v in elf_deps.glibc_versions(elf_deps.dependencies(binary))}
+    ours = {
+        "GLIBC_" + ".".join(map(str, v))
+        for v in elf_deps.glibc_versions(elf_deps.dependencies(binary))
+    }
     assert ours == names

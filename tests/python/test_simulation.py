@@ -126,9 +126,18 @@ def test_landing_does_not_depend_on_the_communication_step(unzipdir, landing_met
 
 
 def test_single_stage_configuration(unzipdir, model_description):
-    result = simulate(unzipdir, start_values=SINGLE_STAGE,
-                      output=["strut.force", "strut.stroke", "gas.secondary_active", "energy.balance_error",
-                              "strut.breakover_stroke", "strut.static_stroke"])
+    result = simulate(
+        unzipdir,
+        start_values=SINGLE_STAGE,
+        output=[
+            "strut.force",
+            "strut.stroke",
+            "gas.secondary_active",
+            "energy.balance_error",
+            "strut.breakover_stroke",
+            "strut.static_stroke",
+        ],
+    )
     assert not np.any(result["gas.secondary_active"])
     # MODEL.md §9: the single-stage strut's static stroke is 0.220 m (double stage: 0.070 m).
     assert result["strut.static_stroke"][-1] == pytest.approx(0.220, abs=2e-3)
@@ -147,10 +156,16 @@ BUMP_STOP = 3.0  # MODEL.md §8.3: the run ends at 3 s; at 1.5 s the heave motio
 @pytest.fixture(scope="module")
 def bump(unzipdir, variables):
     table = roads.input_table(BUMP, t_end=BUMP_STOP)
-    # Outputs plus the calculated parameters (strut.static_stroke), which FMPy does not record by default.
+    # Outputs plus the calculated parameters (strut.static_stroke), which FMPy does not record by
+    # default.
     names = [n for n, v in variables.items() if v.causality in ("output", "calculatedParameter")]
-    return simulate(unzipdir, stop_time=BUMP_STOP, input=table, output=names,
-                    start_values={"initial.condition": 2, "lift_fraction": 0.0})
+    return simulate(
+        unzipdir,
+        stop_time=BUMP_STOP,
+        input=table,
+        output=names,
+        start_values={"initial.condition": 2, "lift_fraction": 0.0},
+    )
 
 
 def test_bump_starts_in_static_equilibrium(bump, params):

@@ -19,16 +19,36 @@ def quick_report(fmu_path, tmp_path_factory):
     out, xc = base / "report", base / "crosscheck"
     t0 = time.perf_counter()
     proc = subprocess.run(
-        [sys.executable, "-m", "oleostrut", "report", "--quick", "--fmu", fmu_path,
-         "--out", str(out), "--crosscheck-dir", str(xc)],
-        capture_output=True, text=True, timeout=600,
+        [
+            sys.executable,
+            "-m",
+            "oleostrut",
+            "report",
+            "--quick",
+            "--fmu",
+            fmu_path,
+            "--out",
+            str(out),
+            "--crosscheck-dir",
+            str(xc),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     wall = time.perf_counter() - t0
-    assert proc.returncode == 0, f"report command failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
+    assert proc.returncode == 0, (
+        f"report command failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
+    )
     with open(out / "metrics.json") as f:
         results = json.load(f)
-    return {"out": str(out), "crosscheck": str(xc), "results": results, "stdout": proc.stdout,
-            "wall": wall}
+    return {
+        "out": str(out),
+        "crosscheck": str(xc),
+        "results": results,
+        "stdout": proc.stdout,
+        "wall": wall,
+    }
 
 
 @pytest.fixture(scope="session")

@@ -37,8 +37,12 @@ def static_point(p):
     (p - p_atm) A_a = M_U g fixes p_s; the polytropic law(s) give the gas volume."""
     n, A = p["gas.polytropic_exponent"], p["strut.area_pneumatic"]
     p_s = p["ambient_pressure"] + p["upper.mass"] * p["gravity"] / A
-    v10, p10, v20, p20 = (p["gas.primary.volume"], p["gas.primary.pressure"],
-                          p["gas.secondary.volume"], p["gas.secondary.pressure"])
+    v10, p10, v20, p20 = (
+        p["gas.primary.volume"],
+        p["gas.primary.pressure"],
+        p["gas.secondary.volume"],
+        p["gas.secondary.pressure"],
+    )
     if v20 == 0.0 or p_s <= p20:  # primary stage: p V1^n = p10 V10^n
         v_s = v10 * (p10 / p_s) ** (1.0 / n)
         s_s = (v10 - v_s) / A
@@ -90,13 +94,19 @@ def test_static_stiffness(model, cfg):
 def test_breakover_stroke(model):
     p = design(model, "double")
     n, A = p["gas.polytropic_exponent"], p["strut.area_pneumatic"]
-    s_b = p["gas.primary.volume"] / A * (1.0 - (p["gas.primary.pressure"] / p["gas.secondary.pressure"]) ** (1.0 / n))
+    s_b = (
+        p["gas.primary.volume"]
+        / A
+        * (1.0 - (p["gas.primary.pressure"] / p["gas.secondary.pressure"]) ** (1.0 / n))
+    )
     assert s_b == pytest.approx(0.0851, abs=1e-4)  # MODEL.md §9
     case = scenarios.landing_cases(["double"], {}, config.FULL.landing)[0]
     r = fmu.simulate(model, case)
     d = r.data
     # From the samples of the landing: where the gas pressure reaches p_20.
-    assert metrics.breakover_from_landing(d, p["gas.secondary.pressure"]) == pytest.approx(s_b, rel=1e-4)
+    assert metrics.breakover_from_landing(d, p["gas.secondary.pressure"]) == pytest.approx(
+        s_b, rel=1e-4
+    )
     assert r.calculated["strut.breakover_stroke"] == pytest.approx(s_b, rel=1e-9)
     # The stage flag agrees with the stroke (1 mm away from s_b on either side).
     s, on = d["strut.stroke"], d["gas.secondary_active"]
@@ -120,7 +130,9 @@ def test_heave_frequency(model, cfg):
     out = outcome(model, cfg, "oscillation")
     m = out.metrics
     assert m["periods"] >= 6
-    assert m["amplitude"] == pytest.approx(scenarios.OSCILLATION_LIFT * p["upper.mass"] * p["gravity"] / k_ser, rel=0.02)
+    assert m["amplitude"] == pytest.approx(
+        scenarios.OSCILLATION_LIFT * p["upper.mass"] * p["gravity"] / k_ser, rel=0.02
+    )
     assert m["damping_ratio"] < 0.02  # lightly damped: the frequency is the undamped one
     assert m["heave_frequency"] == pytest.approx(f_closed, rel=1e-3)
 

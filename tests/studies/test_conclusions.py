@@ -27,13 +27,19 @@ def conclusion(results, cid):
     return next(c for c in results["conclusions"] if c["id"] == cid)
 
 
-@pytest.mark.parametrize("lam, eta_gain, n_excess, stroke_saving", [
-    (2 / 3, 0.05, 0.04, 0.15),
-    (1.0, 0.008, 0.12, 0.15),
-])
-def test_landing_double_stage_more_efficient_but_not_lower_peak(results, lam, eta_gain, n_excess, stroke_saving):
+@pytest.mark.parametrize(
+    "lam, eta_gain, n_excess, stroke_saving",
+    [
+        (2 / 3, 0.05, 0.04, 0.15),
+        (1.0, 0.008, 0.12, 0.15),
+    ],
+)
+def test_landing_double_stage_more_efficient_but_not_lower_peak(
+    results, lam, eta_gain, n_excess, stroke_saving
+):
     """Paper: the double stage is better for landing (lower peak load factor, higher efficiency).
-    Here only the efficiency (and stroke) part holds: the double stage's peak load factor is HIGHER."""
+    Here only the efficiency (and stroke) part holds: the double stage's peak load factor is
+    HIGHER."""
     rows = results["landing"]
     s = by(rows, config="single", lift_fraction=pytest.approx(lam))
     d = by(rows, config="double", lift_fraction=pytest.approx(lam))
@@ -42,7 +48,9 @@ def test_landing_double_stage_more_efficient_but_not_lower_peak(results, lam, et
     assert 1.0 - d["stroke_peak"] / s["stroke_peak"] > stroke_saving
     # The identity behind it: F_pk = W / (eta s_pk).
     for r in (s, d):
-        assert r["force_peak"] == pytest.approx(r["absorbed_energy"] / (r["efficiency"] * r["stroke_peak"]), rel=1e-9)
+        assert r["force_peak"] == pytest.approx(
+            r["absorbed_energy"] / (r["efficiency"] * r["stroke_peak"]), rel=1e-9
+        )
     assert conclusion(results, "landing")["verdict"] == "partly holds"
 
 

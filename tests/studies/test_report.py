@@ -16,14 +16,36 @@ import pytest
 from oleostrut import configurations, fmu, metrics
 from oleostrut.studies import cli, config, crosscheck, scenarios
 
-PROMISED = [
-    "summary.md", "summary.html", "metrics.json",
-    "checks.csv", "checks_oscillation.png",
-    "landing.csv", "landing_load_stroke.png", "landing_force_stroke.png", "landing_time.png",
-    "bump.csv", "bump_loops.png", "bump_time.png",
-    "transmissibility.csv", "transmissibility.png", "sine_stroke.png", "sine_example.png",
-] + [f"timeseries/landing_{c}_lambda{l}.csv" for c in ("single", "double") for l in ("0.667", "1.000")] \
-  + [f"timeseries/bump_{c}_{s}.csv" for c in ("single", "double") for s in ("paved", "semi-prepared", "unprepared")]
+PROMISED = (
+    [
+        "summary.md",
+        "summary.html",
+        "metrics.json",
+        "checks.csv",
+        "checks_oscillation.png",
+        "landing.csv",
+        "landing_load_stroke.png",
+        "landing_force_stroke.png",
+        "landing_time.png",
+        "bump.csv",
+        "bump_loops.png",
+        "bump_time.png",
+        "transmissibility.csv",
+        "transmissibility.png",
+        "sine_stroke.png",
+        "sine_example.png",
+    ]
+    + [
+        f"timeseries/landing_{c}_lambda{lam}.csv"
+        for c in ("single", "double")
+        for lam in ("0.667", "1.000")
+    ]
+    + [
+        f"timeseries/bump_{c}_{s}.csv"
+        for c in ("single", "double")
+        for s in ("paved", "semi-prepared", "unprepared")
+    ]
+)
 
 
 def test_every_promised_file(quick_report):
@@ -43,7 +65,7 @@ def test_run_time_and_progress_lines(quick_report):
     n = res["run"]["cases"]
     # 4 landings + 6 bumps + 4 checks + 2 x 2 x 6 sine runs
     assert n == 4 + 6 + 4 + 2 * 2 * len(config.SINE_QUICK)
-    lines = [l for l in quick_report["stdout"].splitlines() if re.match(r"\[\s*\d+/\d+\]", l)]
+    lines = [s for s in quick_report["stdout"].splitlines() if re.match(r"\[\s*\d+/\d+\]", s)]
     assert len(lines) == n
     assert lines[-1].startswith(f"[{n}/{n}]")
     assert res["failures"] == []
@@ -54,7 +76,12 @@ def test_summary_states_every_conclusion_with_numbers(quick_report):
     res = quick_report["results"]
     with open(os.path.join(quick_report["out"], "summary.md")) as f:
         md = f.read()
-    assert [c["id"] for c in res["conclusions"]] == ["landing", "paved", "large_bumps", "transmissibility"]
+    assert [c["id"] for c in res["conclusions"]] == [
+        "landing",
+        "paved",
+        "large_bumps",
+        "transmissibility",
+    ]
     for c in res["conclusions"]:
         assert c["verdict"] in ("holds", "partly holds", "does not hold")
         assert c["paper"] in md and f"**{c['verdict']}**" in md
@@ -95,16 +122,40 @@ def test_html_is_self_contained(quick_report):
 
 def test_tables_and_series(quick_report):
     out = quick_report["out"]
-    tr = np.genfromtxt(os.path.join(out, "transmissibility.csv"), delimiter=",", names=True, dtype=None,
-                       encoding="utf-8")
+    tr = np.genfromtxt(
+        os.path.join(out, "transmissibility.csv"),
+        delimiter=",",
+        names=True,
+        dtype=None,
+        encoding="utf-8",
+    )
     assert tr.size == 2 * 2 * len(config.SINE_QUICK)
     assert np.all(tr["T"] > 0)
-    ts = np.genfromtxt(os.path.join(out, "timeseries", "landing_double_lambda0.667.csv"), delimiter=",", names=True, deletechars="")
+    ts = np.genfromtxt(
+        os.path.join(out, "timeseries", "landing_double_lambda0.667.csv"),
+        delimiter=",",
+        names=True,
+        deletechars="",
+    )
     assert ts.size == 1501 and np.allclose(np.diff(ts["time"]), 1e-3)  # §8.2: 1 ms time series
-    for name in ("strut.stroke", "strut.stroke_rate", "strut.force", "tire.force", "gas.pressure",
-                 "strut.gas_force", "strut.hydraulic_force", "upper.position", "lower.velocity"):
+    for name in (
+        "strut.stroke",
+        "strut.stroke_rate",
+        "strut.force",
+        "tire.force",
+        "gas.pressure",
+        "strut.gas_force",
+        "strut.hydraulic_force",
+        "upper.position",
+        "lower.velocity",
+    ):
         assert name in ts.dtype.names
-    bump = np.genfromtxt(os.path.join(out, "timeseries", "bump_single_unprepared.csv"), delimiter=",", names=True, deletechars="")
+    bump = np.genfromtxt(
+        os.path.join(out, "timeseries", "bump_single_unprepared.csv"),
+        delimiter=",",
+        names=True,
+        deletechars="",
+    )
     assert bump["road.height"].max() == pytest.approx(0.1128, rel=1e-3)
 
 
@@ -117,8 +168,16 @@ def test_crosscheck_layout(quick_report, fmu_path):
 
     md = fmpy.read_model_description(fmu_path)
     tool, version = crosscheck.tool_and_version(md)
-    d = os.path.join(quick_report["crosscheck"], "fmus", "2.0", "cs", "linux64", tool, version, "OleoStrut")
-    for name in ("OleoStrut.fmu", "OleoStrut_ref.csv", "OleoStrut_ref.opt", "OleoStrut_in.csv", "README.md"):
+    d = os.path.join(
+        quick_report["crosscheck"], "fmus", "2.0", "cs", "linux64", tool, version, "OleoStrut"
+    )
+    for name in (
+        "OleoStrut.fmu",
+        "OleoStrut_ref.csv",
+        "OleoStrut_ref.opt",
+        "OleoStrut_in.csv",
+        "README.md",
+    ):
         assert os.path.isfile(os.path.join(d, name)), name
     assert validate_test_fmu(d) == []
     with open(os.path.join(d, "OleoStrut_ref.csv")) as f:
@@ -127,13 +186,24 @@ def test_crosscheck_layout(quick_report, fmu_path):
     assert len(header) - 1 <= 10
     opts = read_ref_opt_file(os.path.join(d, "OleoStrut_ref.opt"))
     exp = md.defaultExperiment
-    assert (opts["StartTime"], opts["StopTime"], opts["StepSize"], opts["RelTol"]) == \
-        (float(exp.startTime), float(exp.stopTime), float(exp.stepSize), float(exp.tolerance))
+    assert (opts["StartTime"], opts["StopTime"], opts["StepSize"], opts["RelTol"]) == (
+        float(exp.startTime),
+        float(exp.stopTime),
+        float(exp.stepSize),
+        float(exp.tolerance),
+    )
     ref = read_csv(os.path.join(d, "OleoStrut_ref.csv"))
-    assert ref["time"][0] == opts["StartTime"] and ref["time"][-1] == pytest.approx(opts["StopTime"])
-    res = fmpy.simulate_fmu(os.path.join(d, "OleoStrut.fmu"), start_time=opts["StartTime"],
-                            stop_time=opts["StopTime"], output_interval=opts["StepSize"],
-                            relative_tolerance=opts["RelTol"], output=list(ref.dtype.names[1:]))
+    assert ref["time"][0] == opts["StartTime"] and ref["time"][-1] == pytest.approx(
+        opts["StopTime"]
+    )
+    res = fmpy.simulate_fmu(
+        os.path.join(d, "OleoStrut.fmu"),
+        start_time=opts["StartTime"],
+        stop_time=opts["StopTime"],
+        output_interval=opts["StepSize"],
+        relative_tolerance=opts["RelTol"],
+        output=list(ref.dtype.names[1:]),
+    )
     # (fmpy.cross_check.validate_result would need scipy; the comparison below is stricter.)
     assert res["time"][0] == ref["time"][0] and res["time"][-1] == pytest.approx(ref["time"][-1])
     assert res.size == ref.size
@@ -141,7 +211,12 @@ def test_crosscheck_layout(quick_report, fmu_path):
         scale = np.max(np.abs(ref[name])) or 1.0
         assert np.max(np.abs(res[name] - ref[name])) < 1e-9 * scale, name
     inp = read_csv(os.path.join(d, "OleoStrut_in.csv"))
-    assert set(inp.dtype.names[1:]) == {"road.height", "road.rate", "attachment.position", "attachment.velocity"}
+    assert set(inp.dtype.names[1:]) == {
+        "road.height",
+        "road.rate",
+        "attachment.position",
+        "attachment.velocity",
+    }
     assert all(np.all(inp[n] == 0.0) for n in inp.dtype.names[1:])
 
 
@@ -157,8 +232,14 @@ def test_driver_agrees_with_fmpy_simulate_fmu(model, fmu_path):
     z, zd, _ = case.road.profile(t)
     table = np.zeros(t.size, dtype=[("time", float), ("road.height", float), ("road.rate", float)])
     table["time"], table["road.height"], table["road.rate"] = t, z, zd
-    theirs = fmpy.simulate_fmu(fmu_path, stop_time=case.stop_time, output_interval=case.step, input=table,
-                               start_values=case.start_values, output=["strut.force", "strut.stroke"])
+    theirs = fmpy.simulate_fmu(
+        fmu_path,
+        stop_time=case.stop_time,
+        output_interval=case.step,
+        input=table,
+        start_values=case.start_values,
+        output=["strut.force", "strut.stroke"],
+    )
     assert theirs["strut.force"].max() == pytest.approx(mine["strut.force"].max(), rel=2e-3)
     assert theirs["strut.stroke"].max() == pytest.approx(mine["strut.stroke"].max(), rel=2e-3)
 
@@ -181,8 +262,23 @@ def test_overrides_reach_the_fmu(fmu_path, params, tmp_path, capsys):
     """--set changes the parameter of the runs (here the double stage's pre-charge: a new static
     stroke, checked against the gas law), and an unknown name is refused."""
     out = tmp_path / "r"
-    rc = cli.main(["--studies", "checks", "--configs", "double", "--set", "double:gas.primary.pressure=4.2e6",
-                   "--fmu", fmu_path, "--out", str(out), "--no-crosscheck", "--jobs", "1"])
+    rc = cli.main(
+        [
+            "--studies",
+            "checks",
+            "--configs",
+            "double",
+            "--set",
+            "double:gas.primary.pressure=4.2e6",
+            "--fmu",
+            fmu_path,
+            "--out",
+            str(out),
+            "--no-crosscheck",
+            "--jobs",
+            "1",
+        ]
+    )
     assert rc == 0
     res = json.loads((out / "metrics.json").read_text())
     assert res["run"]["overrides"] == {"double": {"gas.primary.pressure": 4.2e6}}
@@ -192,6 +288,20 @@ def test_overrides_reach_the_fmu(fmu_path, params, tmp_path, capsys):
     v10 = configurations.DOUBLE_STAGE["gas.primary.volume"]
     s_s = (v10 - v10 * (4.2e6 / p_s) ** (1 / n)) / A
     assert e["fmu"]["static_stroke"] == pytest.approx(s_s, rel=1e-7)
-    assert cli.main(["--studies", "checks", "--set", "no.such.parameter=1", "--fmu", fmu_path,
-                     "--out", str(out), "--no-crosscheck"]) == 2
+    assert (
+        cli.main(
+            [
+                "--studies",
+                "checks",
+                "--set",
+                "no.such.parameter=1",
+                "--fmu",
+                fmu_path,
+                "--out",
+                str(out),
+                "--no-crosscheck",
+            ]
+        )
+        == 2
+    )
     assert "unknown variable" in capsys.readouterr().err

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 
 import numpy as np
@@ -15,8 +16,9 @@ def central(f, t, h=1e-6):
     return (f(t + h) - f(t - h)) / (2 * h)
 
 
-@pytest.mark.parametrize("road", [roads.BumpRoad(0.1128), roads.SteppedSine(0.05, 2.0),
-                                  roads.SteppedSine(0.02, 0.5)])
+@pytest.mark.parametrize(
+    "road", [roads.BumpRoad(0.1128), roads.SteppedSine(0.05, 2.0), roads.SteppedSine(0.02, 0.5)]
+)
 def test_road_rate_and_acceleration_are_derivatives(road):
     t = np.linspace(0.01, 4.0, 997)
     for b in road.breakpoints(10.0):
@@ -48,7 +50,9 @@ def test_sine_ramp():
     assert z[0] == pytest.approx(z[1], abs=1e-9) and zd[0] == pytest.approx(zd[1], abs=1e-7)
 
 
-@pytest.mark.parametrize("f, n", [(0.5, 25), (1.0, 25), (1.6, 25), (1.7, 26), (2.0, 30), (3.0, 45), (20.0, 300)])
+@pytest.mark.parametrize(
+    "f, n", [(0.5, 25), (1.0, 25), (1.6, 25), (1.7, 26), (2.0, 30), (3.0, 45), (20.0, 300)]
+)
 def test_settling_periods(f, n):
     assert config.SineSettings.settling_periods(f) == n
 
@@ -69,7 +73,9 @@ def test_case_grid_has_breakpoints_and_ends():
 def test_grids_cover_the_required_frequencies():
     assert set(config.SINE_REQUIRED) <= set(config.FULL.sine.frequencies)
     assert config.FULL.sine.amplitudes == (0.02, 0.05)
-    assert all(1 / (f * config.FULL.sine.steps_per_period) <= 1 / (200 * f) for f in config.SINE_DENSE)
+    assert all(
+        1 / (f * config.FULL.sine.steps_per_period) <= 1 / (200 * f) for f in config.SINE_DENSE
+    )
 
 
 def test_efficiency_of_ideal_curves():
@@ -77,13 +83,32 @@ def test_efficiency_of_ideal_curves():
     t = np.linspace(0.0, 0.2, 2001)
     s = 0.3 * np.sin(0.5 * math.pi * t / 0.2)
     sd = np.gradient(s, t)
-    p = {"upper.mass": 1000.0, "gravity": 10.0, "lift_fraction": 1.0, "initial.sink_speed": 3.0,
-         "strut.stroke_max": 0.3}
+    p = {
+        "upper.mass": 1000.0,
+        "gravity": 10.0,
+        "lift_fraction": 1.0,
+        "initial.sink_speed": 3.0,
+        "strut.stroke_max": 0.3,
+    }
 
     def data(force):
-        d = np.zeros(t.size, dtype=[(n, float) for n in ("time", "strut.stroke", "strut.stroke_rate", "strut.force",
-                                                         "upper.acceleration", "upper.position", "tire.force",
-                                                         "energy.balance_error")] + [("gas.secondary_active", bool)])
+        d = np.zeros(
+            t.size,
+            dtype=[
+                (n, float)
+                for n in (
+                    "time",
+                    "strut.stroke",
+                    "strut.stroke_rate",
+                    "strut.force",
+                    "upper.acceleration",
+                    "upper.position",
+                    "tire.force",
+                    "energy.balance_error",
+                )
+            ]
+            + [("gas.secondary_active", bool)],
+        )
         d["time"], d["strut.stroke"], d["strut.stroke_rate"], d["strut.force"] = t, s, sd, force
         d["upper.acceleration"] = force / 1000.0
         return d
@@ -99,8 +124,17 @@ def test_transmissibility_of_a_sinusoid():
     f, z, n_s = 2.0, 0.02, 30
     t = np.arange(0, (n_s + 5) / f + 1e-12, 1 / (f * 400))
     y = -0.1 + 1.7 * z * np.sin(2 * math.pi * f * t + 0.3)
-    d = np.zeros(t.size, dtype=[("time", float), ("upper.position", float), ("strut.stroke", float),
-                                ("strut.force", float), ("tire.in_contact", bool), ("gas.secondary_active", bool)])
+    d = np.zeros(
+        t.size,
+        dtype=[
+            ("time", float),
+            ("upper.position", float),
+            ("strut.stroke", float),
+            ("strut.force", float),
+            ("tire.in_contact", bool),
+            ("gas.secondary_active", bool),
+        ],
+    )
     d["time"], d["upper.position"], d["tire.in_contact"] = t, y, True
     m = metrics.transmissibility(d, z, f, n_s)
     assert m["T"] == pytest.approx(1.7, rel=1e-4)
@@ -121,11 +155,26 @@ def test_oscillation_frequency_and_damping():
 
 def test_cli_overrides_parse():
     assert cli._override("gas.primary.pressure=4e6") == (None, "gas.primary.pressure", 4e6)
-    assert cli._override("double:gas.secondary.pressure=9e6") == ("double", "gas.secondary.pressure", 9e6)
+    assert cli._override("double:gas.secondary.pressure=9e6") == (
+        "double",
+        "gas.secondary.pressure",
+        9e6,
+    )
     for bad in ("nothing", "=3", "triple:x=1", "a=b"):
-        with pytest.raises(Exception):
+        with pytest.raises(argparse.ArgumentTypeError):
             cli._override(bad)
-    args = cli.parser().parse_args(["--studies", "landing,bump", "--configs", "double", "--quick",
-                                    "--set", "gas.primary.pressure=4e6", "--set", "single:friction.force=0"])
+    args = cli.parser().parse_args(
+        [
+            "--studies",
+            "landing,bump",
+            "--configs",
+            "double",
+            "--quick",
+            "--set",
+            "gas.primary.pressure=4e6",
+            "--set",
+            "single:friction.force=0",
+        ]
+    )
     assert args.studies == ["landing", "bump"] and args.configs == ["double"] and args.quick
     assert len(args.overrides) == 2

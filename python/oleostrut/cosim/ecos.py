@@ -40,9 +40,9 @@ def run_ecos(ssp_path, parameter_set, stop_time, step, record, road=None):
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "results.csv")
         with EcosSimulation(ssp_path=ssp_path, step_size=step) as sim:
-            sim.add_csv_writer(path, identifiers=["%s::%s" % cv for cv in record])
+            sim.add_csv_writer(path, identifiers=["{}::{}".format(*cv) for cv in record])
             if not sim.init(parameter_set=parameter_set):
-                raise RuntimeError("Ecos could not initialize %s" % ssp_path)
+                raise RuntimeError(f"Ecos could not initialize {ssp_path}")
             start = wallclock.perf_counter()
             if road is None:
                 sim.step(n)
@@ -50,7 +50,7 @@ def run_ecos(ssp_path, parameter_set, stop_time, step, record, road=None):
                 t = 0.0
                 for k in range(n):
                     for (c, name), value in road(t).items():
-                        sim.set_real("%s::%s" % (c, name), value)
+                        sim.set_real(f"{c}::{name}", value)
                     sim.step(1)
                     t = (k + 1) * step
             wall = wallclock.perf_counter() - start
@@ -58,5 +58,5 @@ def run_ecos(ssp_path, parameter_set, stop_time, step, record, road=None):
         table = read_csv(path)
     result = {"time": table["time"], "wall_time": wall}
     for c, v in record:
-        result["%s.%s" % (c, v)] = table["%s::%s" % (c, v)]
+        result[f"{c}.{v}"] = table[f"{c}::{v}"]
     return result

@@ -35,8 +35,12 @@ def record_list():
     rec = []
     for gear in GEARS:
         rec += [(gear, "strut.force"), (gear, "strut.stroke"), (gear, "tire.force")]
-    rec += [("airframe", "heave.position"), ("airframe", "pitch.angle"),
-            ("airframe", "roll.angle"), ("airframe", "load_factor")]
+    rec += [
+        ("airframe", "heave.position"),
+        ("airframe", "pitch.angle"),
+        ("airframe", "roll.angle"),
+        ("airframe", "load_factor"),
+    ]
     return rec
 
 
@@ -69,10 +73,9 @@ def run_scenario(scenario, ssp_dir, stop_time=None, fine=True):
 def compare(runs):
     """{metric: value}: engine agreement and the difference to the fine solution."""
     e, j = runs["ecos"], runs["fmpy-jacobi"]
-    forces = ["%s.strut.force" % g for g in GEARS]
+    forces = [f"{g}.strut.force" for g in GEARS]
     peak = max(np.max(np.abs(e[k])) for k in forces)
-    out = {"peak": peak,
-           "engines": max(np.max(np.abs(e[k] - j[k])) for k in forces) / peak}
+    out = {"peak": peak, "engines": max(np.max(np.abs(e[k] - j[k])) for k in forces) / peak}
     if "fmpy-fine" in runs:
         f = runs["fmpy-fine"]
         m = int(round(STEP / FINE_STEP))
@@ -84,28 +87,44 @@ def compare(runs):
 def summary(name, runs, metrics):
     e = runs["ecos"]
     T = e["time"][-1]
-    lines = ["%s (%.2f s simulated, Ecos %.1f ms wall = %.1f ms per simulated second)"
-             % (name, T, 1e3 * e["wall_time"], 1e3 * e["wall_time"] / T)]
+    lines = [
+        "{} ({:.2f} s simulated, Ecos {:.1f} ms wall = {:.1f} ms per simulated second)".format(
+            name, T, 1e3 * e["wall_time"], 1e3 * e["wall_time"] / T
+        )
+    ]
     for g in GEARS:
-        lines.append("  %-5s peak gear force %7.1f kN at t = %.3f s, peak stroke %5.1f mm"
-                     % (g, np.max(e[g + ".strut.force"]) / 1e3,
-                        e["time"][np.argmax(e[g + ".strut.force"])],
-                        1e3 * np.max(e[g + ".strut.stroke"])))
-    lines.append("  peak load factor %.3f, pitch %+.2f..%+.2f deg, roll %+.2f..%+.2f deg" % (
-        np.max(e["airframe.load_factor"]),
-        np.degrees(e["airframe.pitch.angle"].min()), np.degrees(e["airframe.pitch.angle"].max()),
-        np.degrees(e["airframe.roll.angle"].min()), np.degrees(e["airframe.roll.angle"].max())))
-    lines.append("  Ecos vs FMPy (same algorithm): max|dF|/F_peak = %.1e (tolerance %.0e)"
-                 % (metrics["engines"], ENGINE_TOLERANCE))
+        force, stroke = e[g + ".strut.force"], e[g + ".strut.stroke"]
+        lines.append(
+            f"  {g:<5} peak gear force {np.max(force) / 1e3:7.1f} kN at "
+            f"t = {e['time'][np.argmax(force)]:.3f} s, peak stroke {1e3 * np.max(stroke):5.1f} mm"
+        )
+    lines.append(
+        "  peak load factor {:.3f}, pitch {:+.2f}..{:+.2f} deg, roll {:+.2f}..{:+.2f} deg".format(
+            np.max(e["airframe.load_factor"]),
+            np.degrees(e["airframe.pitch.angle"].min()),
+            np.degrees(e["airframe.pitch.angle"].max()),
+            np.degrees(e["airframe.roll.angle"].min()),
+            np.degrees(e["airframe.roll.angle"].max()),
+        )
+    )
+    lines.append(
+        "  Ecos vs FMPy (same algorithm): max|dF|/F_peak = {:.1e} (tolerance {:.0e})".format(
+            metrics["engines"], ENGINE_TOLERANCE
+        )
+    )
     if "vs_fine" in metrics:
-        lines.append("  Ecos 1 ms vs FMPy Gauss-Seidel + input derivatives 0.25 ms: "
-                     "max|dF|/F_peak = %.1e, peak-force difference %.1e"
-                     % (metrics["vs_fine"], metrics["peak_vs_fine"]))
+        lines.append(
+            "  Ecos 1 ms vs FMPy Gauss-Seidel + input derivatives 0.25 ms: "
+            "max|dF|/F_peak = {:.1e}, peak-force difference {:.1e}".format(
+                metrics["vs_fine"], metrics["peak_vs_fine"]
+            )
+        )
     return "\n".join(lines)
 
 
 def plot(name, description, runs, path):
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -132,7 +151,7 @@ def plot(name, description, runs, path):
     for a in ax:
         a.grid(True, alpha=0.3)
         a.legend(loc="upper right", fontsize=8)
-    ax[0].set_title("\n".join(textwrap.wrap("%s: %s" % (name, description), 90)), fontsize=10)
+    ax[0].set_title("\n".join(textwrap.wrap(f"{name}: {description}", 90)), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -141,8 +160,13 @@ def plot(name, description, runs, path):
 def write_csv(runs, path):
     e = runs["ecos"]
     keys = ["time"] + [k for k in e if k not in ("time", "wall_time")]
-    np.savetxt(path, np.column_stack([e[k] for k in keys]), delimiter=",",
-               header=",".join(keys), comments="")
+    np.savetxt(
+        path,
+        np.column_stack([e[k] for k in keys]),
+        delimiter=",",
+        header=",".join(keys),
+        comments="",
+    )
 
 
 def main(argv=None) -> int:
@@ -166,6 +190,6 @@ def main(argv=None) -> int:
     if not args.quick:
         print("plots and time series in", os.path.relpath(args.out))
     if failed:
-        print("error: Ecos and the FMPy master disagree beyond %g" % ENGINE_TOLERANCE)
+        print(f"error: Ecos and the FMPy master disagree beyond {ENGINE_TOLERANCE:g}")
         return 1
     return 0

@@ -91,8 +91,10 @@ class System:
                 for pset in binding.parameterValues:
                     parameters += [(p.name, p.value) for p in pset.parameters]
             self.components[element.name] = Component(element.name, source, parameters)
-        self.connections = [(c.startElement, c.startConnector, c.endElement, c.endConnector)
-                            for c in self.ssd.system.connections]
+        self.connections = [
+            (c.startElement, c.startConnector, c.endElement, c.endConnector)
+            for c in self.ssd.system.connections
+        ]
         self.log = Log()
         for c in self.components.values():
             c.fmu.instantiate(callbacks=self.log.callbacks, loggingOn=logging_on)
@@ -119,8 +121,16 @@ class System:
             d = src.fmu.getRealOutputDerivatives([src.vr(ac)], [1])[0]
             dst.fmu.setRealInputDerivatives([dst.vr(bc)], [1], [d])
 
-    def run(self, stop_time, step, scheme="gauss-seidel", derivatives=False, tolerance=None,
-            road=None, record=()):
+    def run(
+        self,
+        stop_time,
+        step,
+        scheme="gauss-seidel",
+        derivatives=False,
+        tolerance=None,
+        road=None,
+        record=(),
+    ):
         """Simulates from 0 to stop_time at communication step `step`.
 
         road: None or a function t -> {(component, input): value} applied at each
@@ -172,7 +182,7 @@ class System:
                     c.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=step)
                 cached = [self.components[a].get(ac) for a, ac, _, _ in self.connections]
                 t += step
-                for (_, _, b, bc), value in zip(self.connections, cached):
+                for (_, _, b, bc), value in zip(self.connections, cached, strict=False):
                     self.components[b].set(bc, value)
             sample(k + 1, t)
         wall = wallclock.perf_counter() - start
@@ -181,7 +191,7 @@ class System:
             c.fmu.reset()
         result = {"time": out[:, 0], "wall_time": wall}
         for j, (c, v) in enumerate(record):
-            result["%s.%s" % (c, v)] = out[:, j + 1]
+            result[f"{c}.{v}"] = out[:, j + 1]
         return result
 
     def _apply_road(self, road, t):

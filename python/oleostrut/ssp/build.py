@@ -47,8 +47,9 @@ for _prefix, _uri in NS.items():
 
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 #: The strut FMU in the packages: OleoStrut with `coupling`/`initial.condition` declared as
-#: Integer (the Ecos variant OleoStrutI), because Ecos 0.7.2 drops Enumeration variables and could not set
-#: them. Same physics and binary code as OleoStrut.fmu; FMPy runs either (oleostrut.cosim.master).
+#: Integer (the Ecos variant OleoStrutI), because Ecos 0.7.2 drops Enumeration variables and
+#: could not set them. Same physics and binary code as OleoStrut.fmu; FMPy runs either
+#: (oleostrut.cosim.master).
 STRUT_FMU = "OleoStrutI.fmu"
 AIRFRAME = "airframe"
 
@@ -64,7 +65,7 @@ UNITS = {
 
 
 def q(prefix, tag):
-    return "{%s}%s" % (NS[prefix], tag)
+    return f"{{{NS[prefix]}}}{tag}"
 
 
 def _real(value):
@@ -74,6 +75,7 @@ def _real(value):
 # ----------------------------------------------------------------------------------------------
 # Model descriptions of the FMUs (FMPy's reader)
 
+
 def model_variables(path):
     md = read_model_description(path, validate=False)
     return {v.name: v for v in md.modelVariables}
@@ -82,14 +84,16 @@ def model_variables(path):
 # ----------------------------------------------------------------------------------------------
 # Values that depend on the strut model (evaluated through the FMU itself)
 
+
 def strut_probe(path, parameters, outputs, inputs=None):
     """Initial outputs of one OleoStrut instance with these parameters (after initialization)."""
     md = read_model_description(path, validate=False)
     variables = {v.name: v for v in md.modelVariables}
     unzipdir = extract(path)
     try:
-        s = fmu.open_slave(unzipdir, md, "probe", start_values=parameters, inputs=inputs,
-                           tolerance=None)
+        s = fmu.open_slave(
+            unzipdir, md, "probe", start_values=parameters, inputs=inputs, tolerance=None
+        )
         try:
             values = {n: s.getReal([variables[n].valueReference])[0] for n in outputs}
             s.terminate()
@@ -114,22 +118,25 @@ def static_trim(strut_fmu, airframe_vars, scenario):
     for gear in GEARS:
         p = strut_parameters(gear, scenario)
         standalone = {k: v for k, v in p.items() if k not in ("coupling", "initial.condition")}
-        out = strut_probe(strut_fmu, {**standalone, "lift_fraction": 0.0},
-                          ["strut.static_stroke"])
+        out = strut_probe(strut_fmu, {**standalone, "lift_fraction": 0.0}, ["strut.static_stroke"])
         q = configurations.parameters(md, p)
         m_u, m_l, k_t, g = q["upper.mass"], q["lower.mass"], q["tire.stiffness"], q["gravity"]
         heights[gear] = -(m_u + m_l) * g / k_t - out["strut.static_stroke"]
-    x = {g: airframe_vars["gear[%d].x" % i].start for g, i in GEARS.items()}
+    x = {g: airframe_vars[f"gear[{i}].x"].start for g, i in GEARS.items()}
     x = {g: float(v) for g, v in x.items()}
     if abs(heights["left"] - heights["right"]) > 1e-12:
         raise ValueError("the main gears differ: no level-roll static trim")
     pitch = (heights["nose"] - heights["left"]) / (x["nose"] - x["left"])
-    return {"initial.pitch.angle": pitch, "initial.roll.angle": 0.0,
-            "initial.clearance": min(heights.values())}
+    return {
+        "initial.pitch.angle": pitch,
+        "initial.roll.angle": 0.0,
+        "initial.clearance": min(heights.values()),
+    }
 
 
 # ----------------------------------------------------------------------------------------------
 # The SSD
+
 
 def _connector(parent, name, kind, unit):
     c = ET.SubElement(parent, q("ssd", "Connector"), name=name, kind=kind)
@@ -155,8 +162,9 @@ def _parameter_binding(component, set_name, values, variables):
             ET.SubElement(p, q("ssv", "Integer"), value=str(int(values[name])))
 
 
-def build_ssd(name, description, stop_time, airframe_params, struts, airframe_vars, strut_vars,
-              set_name):
+def build_ssd(
+    name, description, stop_time, airframe_params, struts, airframe_vars, strut_vars, set_name
+):
     """SystemStructure.ssd as an ElementTree.
 
     struts: {instance name: (airframe attachment index, parameters)}.
@@ -165,19 +173,29 @@ def build_ssd(name, description, stop_time, airframe_params, struts, airframe_va
     system = ET.SubElement(root, q("ssd", "System"), name="Helicopter", description=description)
     elements = ET.SubElement(system, q("ssd", "Elements"))
 
-    af = ET.SubElement(elements, q("ssd", "Component"), name=AIRFRAME, type=FMU_TYPE,
-                       source="resources/Airframe.fmu")
+    af = ET.SubElement(
+        elements,
+        q("ssd", "Component"),
+        name=AIRFRAME,
+        type=FMU_TYPE,
+        source="resources/Airframe.fmu",
+    )
     connectors = ET.SubElement(af, q("ssd", "Connectors"))
     for _, (i, _) in sorted(struts.items(), key=lambda kv: kv[1][0]):
-        _connector(connectors, "gear[%d].force" % i, "input", "N")
+        _connector(connectors, f"gear[{i}].force", "input", "N")
     for _, (i, _) in sorted(struts.items(), key=lambda kv: kv[1][0]):
-        _connector(connectors, "gear[%d].position" % i, "output", "m")
-        _connector(connectors, "gear[%d].velocity" % i, "output", "m/s")
+        _connector(connectors, f"gear[{i}].position", "output", "m")
+        _connector(connectors, f"gear[{i}].velocity", "output", "m/s")
     _parameter_binding(af, set_name, airframe_params, airframe_vars)
 
-    for instance, (i, params) in sorted(struts.items(), key=lambda kv: kv[1][0]):
-        c = ET.SubElement(elements, q("ssd", "Component"), name=instance, type=FMU_TYPE,
-                          source="resources/" + STRUT_FMU)
+    for instance, (_, params) in sorted(struts.items(), key=lambda kv: kv[1][0]):
+        c = ET.SubElement(
+            elements,
+            q("ssd", "Component"),
+            name=instance,
+            type=FMU_TYPE,
+            source="resources/" + STRUT_FMU,
+        )
         cc = ET.SubElement(c, q("ssd", "Connectors"))
         _connector(cc, "attachment.position", "input", "m")
         _connector(cc, "attachment.velocity", "input", "m/s")
@@ -189,13 +207,23 @@ def build_ssd(name, description, stop_time, airframe_params, struts, airframe_va
     conns = ET.SubElement(system, q("ssd", "Connections"))
     for instance, (i, _) in sorted(struts.items(), key=lambda kv: kv[1][0]):
         for out, inp in [("position", "attachment.position"), ("velocity", "attachment.velocity")]:
-            ET.SubElement(conns, q("ssd", "Connection"), startElement=AIRFRAME,
-                          startConnector="gear[%d].%s" % (i, out), endElement=instance,
-                          endConnector=inp)
+            ET.SubElement(
+                conns,
+                q("ssd", "Connection"),
+                startElement=AIRFRAME,
+                startConnector=f"gear[{i}].{out}",
+                endElement=instance,
+                endConnector=inp,
+            )
     for instance, (i, _) in sorted(struts.items(), key=lambda kv: kv[1][0]):
-        ET.SubElement(conns, q("ssd", "Connection"), startElement=instance,
-                      startConnector="strut.force", endElement=AIRFRAME,
-                      endConnector="gear[%d].force" % i)
+        ET.SubElement(
+            conns,
+            q("ssd", "Connection"),
+            startElement=instance,
+            startConnector="strut.force",
+            endElement=AIRFRAME,
+            endConnector=f"gear[{i}].force",
+        )
 
     units = ET.SubElement(root, q("ssd", "Units"))
     for unit, exps in UNITS.items():
@@ -228,6 +256,7 @@ def write_ssp(path, tree, resources):
 # ----------------------------------------------------------------------------------------------
 # Validation
 
+
 def validate_ssp(path):
     """Problems of an .ssp (empty list: none): XSD validity, then the semantic checks."""
     import fmpy.ssp.ssd as fssd
@@ -238,10 +267,13 @@ def validate_ssp(path):
         if "SystemStructure.ssd" not in names:
             return ["SystemStructure.ssd missing"]
         doc = etree.fromstring(z.read("SystemStructure.ssd"))
-        schema = etree.XMLSchema(file=os.path.join(os.path.dirname(fssd.__file__), "schema",
-                                                   "SystemStructureDescription.xsd"))
+        schema = etree.XMLSchema(
+            file=os.path.join(
+                os.path.dirname(fssd.__file__), "schema", "SystemStructureDescription.xsd"
+            )
+        )
         if not schema.validate(doc):
-            problems += ["XSD: line %d: %s" % (e.line, e.message) for e in schema.error_log]
+            problems += [f"XSD: line {e.line}: {e.message}" for e in schema.error_log]
         with tempfile.TemporaryDirectory() as tmp:
             fmus = {}
             for n in names:
@@ -254,7 +286,7 @@ def validate_ssp(path):
     for c in doc.iterfind(".//ssd:Component", ns):
         src = c.get("source")
         if src not in fmus:
-            problems.append("component %s: source %s not in the package" % (c.get("name"), src))
+            problems.append("component {}: source {} not in the package".format(c.get("name"), src))
             continue
         variables = fmus[src]
         connectors = {}
@@ -262,44 +294,53 @@ def validate_ssp(path):
             name, kind = k.get("name"), k.get("kind")
             v = variables.get(name)
             if v is None:
-                problems.append("%s.%s: no such variable" % (c.get("name"), name))
+                problems.append("{}.{}: no such variable".format(c.get("name"), name))
                 continue
             if v.causality != kind:
-                problems.append("%s.%s: connector kind %s, variable causality %s"
-                                % (c.get("name"), name, kind, v.causality))
+                problems.append(
+                    "{}.{}: connector kind {}, variable causality {}".format(
+                        c.get("name"), name, kind, v.causality
+                    )
+                )
             unit = k.find("ssc:Real", ns)
             if v.type != "Real" or unit is None:
-                problems.append("%s.%s: not a Real connector" % (c.get("name"), name))
+                problems.append("{}.{}: not a Real connector".format(c.get("name"), name))
             elif unit.get("unit") != v.unit:
-                problems.append("%s.%s: unit %s, FMU unit %s"
-                                % (c.get("name"), name, unit.get("unit"), v.unit))
+                problems.append(
+                    "{}.{}: unit {}, FMU unit {}".format(
+                        c.get("name"), name, unit.get("unit"), v.unit
+                    )
+                )
             connectors[name] = kind
         for p in c.iterfind(".//ssv:Parameter", ns):
             v = variables.get(p.get("name"))
             if v is None or v.causality != "parameter":
-                problems.append("%s: %s is not a parameter" % (c.get("name"), p.get("name")))
+                problems.append("{}: {} is not a parameter".format(c.get("name"), p.get("name")))
                 continue
             typed = p[0].tag.split("}")[1]
             want = "Real" if v.type == "Real" else "Integer"
             if typed != want:
-                problems.append("%s: %s is %s, given as %s" % (c.get("name"), v.name, v.type, typed))
+                problems.append(
+                    "{}: {} is {}, given as {}".format(c.get("name"), v.name, v.type, typed)
+                )
         components[c.get("name")] = connectors
     driven = set()
     for k in doc.iterfind(".//ssd:Connection", ns):
         a = (k.get("startElement"), k.get("startConnector"))
         b = (k.get("endElement"), k.get("endConnector"))
         if components.get(a[0], {}).get(a[1]) != "output":
-            problems.append("connection from %s.%s: not an output connector" % a)
+            problems.append("connection from {}.{}: not an output connector".format(*a))
         if components.get(b[0], {}).get(b[1]) != "input":
-            problems.append("connection to %s.%s: not an input connector" % b)
+            problems.append("connection to {}.{}: not an input connector".format(*b))
         if b in driven:
-            problems.append("%s.%s is driven twice" % b)
+            problems.append("{}.{} is driven twice".format(*b))
         driven.add(b)
     return problems
 
 
 # ----------------------------------------------------------------------------------------------
 # The packages
+
 
 def scenario_ssp(scenario: Scenario, fmu_dir, out_dir):
     strut_fmu = os.path.join(fmu_dir, STRUT_FMU)
@@ -309,9 +350,17 @@ def scenario_ssp(scenario: Scenario, fmu_dir, out_dir):
     if scenario.bump is not None:
         airframe.update(static_trim(strut_fmu, av, scenario))
     struts = {gear: (i, strut_parameters(gear, scenario)) for gear, i in GEARS.items()}
-    tree = build_ssd("OleoStrut-" + scenario.name, scenario.description, scenario.stop_time,
-                     airframe, struts, av, sv, scenario.name)
-    path = os.path.join(out_dir, "%s.ssp" % scenario.name)
+    tree = build_ssd(
+        "OleoStrut-" + scenario.name,
+        scenario.description,
+        scenario.stop_time,
+        airframe,
+        struts,
+        av,
+        sv,
+        scenario.name,
+    )
+    path = os.path.join(out_dir, f"{scenario.name}.ssp")
     write_ssp(path, tree, {"Airframe.fmu": airframe_fmu, STRUT_FMU: strut_fmu})
     return path
 
@@ -324,13 +373,28 @@ def coupling_check_ssp(fmu_dir, out_dir, stop_time=0.3):
     strut_fmu = os.path.join(fmu_dir, STRUT_FMU)
     airframe_fmu = os.path.join(fmu_dir, "Airframe.fmu")
     av, sv = model_variables(airframe_fmu), model_variables(strut_fmu)
-    y_u0 = strut_probe(strut_fmu, {"lift_fraction": 2.0 / 3.0}, ["upper.position"])["upper.position"]
-    airframe = {"mass": 3500.0, "lift_fraction": 2.0 / 3.0, "initial.sink_speed": 3.05,
-                "initial.clearance": y_u0, "gear[1].x": 0.0, "gear[1].y": 0.0}
+    y_u0 = strut_probe(strut_fmu, {"lift_fraction": 2.0 / 3.0}, ["upper.position"])[
+        "upper.position"
+    ]
+    airframe = {
+        "mass": 3500.0,
+        "lift_fraction": 2.0 / 3.0,
+        "initial.sink_speed": 3.05,
+        "initial.clearance": y_u0,
+        "gear[1].x": 0.0,
+        "gear[1].y": 0.0,
+    }
     struts = {"gear": (1, {"coupling": 2, "initial.condition": 1})}
-    tree = build_ssd("OleoStrut-coupling-check", "One strut on a rigid mass M_U: the 2-DOF landing "
-                     "of MODEL.md 8.2 as a co-simulation", stop_time, airframe, struts, av, sv,
-                     "coupling-check")
+    tree = build_ssd(
+        "OleoStrut-coupling-check",
+        "One strut on a rigid mass M_U: the 2-DOF landing of MODEL.md 8.2 as a co-simulation",
+        stop_time,
+        airframe,
+        struts,
+        av,
+        sv,
+        "coupling-check",
+    )
     path = os.path.join(out_dir, "coupling-check.ssp")
     write_ssp(path, tree, {"Airframe.fmu": airframe_fmu, STRUT_FMU: strut_fmu})
     return path
@@ -346,7 +410,7 @@ def build_all(fmu_dir, out_dir, names=None):
     for p in paths:
         problems = validate_ssp(p)
         if problems:
-            raise SystemExit("%s:\n  %s" % (p, "\n  ".join(problems)))
+            raise SystemExit("{}:\n  {}".format(p, "\n  ".join(problems)))
     return paths
 
 

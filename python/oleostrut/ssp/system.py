@@ -82,14 +82,20 @@ SCENARIOS = {
     s.name: s
     for s in [
         landing("landing-level", "Level touchdown at 3.05 m/s, rotor lift 2/3 of the weight"),
-        landing("landing-pitched", "Nose-up touchdown (5 deg): main gears first, then the nose gear",
-                pitch=5.0 * DEG),
-        landing("landing-rolled", "Rolled touchdown (4 deg right wing down): right main gear first",
-                roll=4.0 * DEG),
+        landing(
+            "landing-pitched",
+            "Nose-up touchdown (5 deg): main gears first, then the nose gear",
+            pitch=5.0 * DEG,
+        ),
+        landing(
+            "landing-rolled",
+            "Rolled touchdown (4 deg right wing down): right main gear first",
+            roll=4.0 * DEG,
+        ),
         Scenario(
             name="taxi-bump",
             description="Taxi at 3 m/s over a MIL-A-8863C semi-prepared bump (53.2 mm) under the "
-                        "right main gear, from static equilibrium without lift",
+            "right main gear, from static equilibrium without lift",
             stop_time=3.0,
             airframe={"lift_fraction": 0.0, "initial.sink_speed": 0.0},  # attitude: static_trim()
             bump=("right", SEMI_PREPARED),

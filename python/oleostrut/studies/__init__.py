@@ -1,4 +1,5 @@
-"""OleoStrut studies: the landing, bump and transmissibility studies of Lee, Lee & Kim (ICSV15 2008),
+"""OleoStrut studies: the landing, bump and transmissibility studies of Lee, Lee & Kim (ICSV15
+2008),
 run on OleoStrut.fmu through FMPy for the single- and the double-stage strut (MODEL.md §8, §9).
 
 Modules: config (the study grids), scenarios (the cases), runner (parallel runs), conclusions,

@@ -29,8 +29,11 @@ def _list(kind, allowed=None):
         if allowed is not None:
             bad = [x for x in items if x not in allowed]
             if bad:
-                raise argparse.ArgumentTypeError(f"unknown {kind}: {', '.join(bad)} (choose from {', '.join(allowed)})")
+                raise argparse.ArgumentTypeError(
+                    f"unknown {kind}: {', '.join(bad)} (choose from {', '.join(allowed)})"
+                )
         return items
+
     return parse
 
 
@@ -59,25 +62,62 @@ def _override(text):
 
 
 def parser():
-    ap = argparse.ArgumentParser(prog="oleostrut report", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--studies", type=_list("study", config.STUDIES + ("none",)), default=list(config.STUDIES),
-                    help="comma-separated: landing, bump, sine, checks (default: all); none = cross-check only")
-    ap.add_argument("--configs", type=_list("configuration", tuple(configurations.CONFIGS)), default=list(configurations.CONFIGS),
-                    help="comma-separated: single, double (default: both)")
+    ap = argparse.ArgumentParser(
+        prog="oleostrut report",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    ap.add_argument(
+        "--studies",
+        type=_list("study", config.STUDIES + ("none",)),
+        default=list(config.STUDIES),
+        help="comma-separated: landing, bump, sine, checks (default: all); none = cross-check only",
+    )
+    ap.add_argument(
+        "--configs",
+        type=_list("configuration", tuple(configurations.CONFIGS)),
+        default=list(configurations.CONFIGS),
+        help="comma-separated: single, double (default: both)",
+    )
     ap.add_argument("--out", default=DEFAULT_OUT, help="report folder (default: out/report)")
-    ap.add_argument("--set", dest="overrides", type=_override, action="append", default=[],
-                    metavar="[CONFIG:]NAME=VALUE", help="parameter start value (repeatable)")
-    ap.add_argument("--fmu", default=paths.DEFAULT_FMU, help="the FMU (default: target/fmu/OleoStrut.fmu)")
-    ap.add_argument("--quick", action="store_true",
-                    help=f"reduced sine grid for CI: f = {', '.join(f'{f:g}' for f in config.SINE_QUICK)} Hz")
-    ap.add_argument("--frequencies", type=_floats, help="sine frequencies in Hz (replaces the grid)")
+    ap.add_argument(
+        "--set",
+        dest="overrides",
+        type=_override,
+        action="append",
+        default=[],
+        metavar="[CONFIG:]NAME=VALUE",
+        help="parameter start value (repeatable)",
+    )
+    ap.add_argument(
+        "--fmu", default=paths.DEFAULT_FMU, help="the FMU (default: target/fmu/OleoStrut.fmu)"
+    )
+    ap.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"reduced sine grid for CI: f = {', '.join(f'{f:g}' for f in config.SINE_QUICK)} Hz",
+    )
+    ap.add_argument(
+        "--frequencies", type=_floats, help="sine frequencies in Hz (replaces the grid)"
+    )
     ap.add_argument("--amplitudes", type=_floats, help="sine amplitudes Z in m (default 0.02,0.05)")
-    ap.add_argument("--jobs", type=int, default=runner.default_jobs(), help="worker processes (default: CPUs)")
-    ap.add_argument("--tolerance", type=float, default=configurations.TOLERANCE, help="FMU relative tolerance (1e-6)")
-    ap.add_argument("--crosscheck-dir", default=None,
-                    help="where the FMI cross-check layout goes (default: <FMU folder>/crosscheck)")
-    ap.add_argument("--no-crosscheck", action="store_true", help="do not write the cross-check artefacts")
+    ap.add_argument(
+        "--jobs", type=int, default=runner.default_jobs(), help="worker processes (default: CPUs)"
+    )
+    ap.add_argument(
+        "--tolerance",
+        type=float,
+        default=configurations.TOLERANCE,
+        help="FMU relative tolerance (1e-6)",
+    )
+    ap.add_argument(
+        "--crosscheck-dir",
+        default=None,
+        help="where the FMI cross-check layout goes (default: <FMU folder>/crosscheck)",
+    )
+    ap.add_argument(
+        "--no-crosscheck", action="store_true", help="do not write the cross-check artefacts"
+    )
     return ap
 
 
@@ -101,7 +141,7 @@ def main(argv=None) -> int:
     try:
         overrides = {c: {} for c in args.configs}
         for cfg, name, value in args.overrides:
-            for c in ([cfg] if cfg else args.configs):
+            for c in [cfg] if cfg else args.configs:
                 if c in overrides:
                     overrides[c][name] = value
         for c, ov in overrides.items():
@@ -121,26 +161,42 @@ def main(argv=None) -> int:
             return 0
         cases = scenarios.all_cases(studies, args.configs, overrides, grid)
         jobs = max(1, min(args.jobs, len(cases)))
-        print(f"OleoStrut studies: {len(cases)} runs ({', '.join(studies)}; {', '.join(args.configs)}) "
-              f"on {jobs} process(es), FMU {model.path}", flush=True)
+        print(
+            f"OleoStrut studies: {len(cases)} runs ({', '.join(studies)}; "
+            f"{', '.join(args.configs)}) "
+            f"on {jobs} process(es), FMU {model.path}",
+            flush=True,
+        )
         t_runs = time.perf_counter()
         outcomes = runner.run_cases(cases, model, jobs=jobs, tolerance=args.tolerance)
         wall = time.perf_counter() - t_runs
         import fmpy
 
         settings = {
-            "fmu": model.path, "guid": model.md.guid, "generation_tool": model.md.generationTool,
-            "fmpy_version": fmpy.__version__, "tolerance": args.tolerance, "studies": studies,
-            "configs": args.configs, "grid": "quick" if args.quick else "full",
-            "frequencies": list(grid.sine.frequencies), "amplitudes": list(grid.sine.amplitudes),
-            "steps_per_period": grid.sine.steps_per_period, "overrides": overrides,
-            "cases": len(cases), "jobs": jobs, "wall_time": wall,
-            "cpu_time": sum(o.elapsed for o in outcomes), "command": " ".join(sys.argv),
+            "fmu": model.path,
+            "guid": model.md.guid,
+            "generation_tool": model.md.generationTool,
+            "fmpy_version": fmpy.__version__,
+            "tolerance": args.tolerance,
+            "studies": studies,
+            "configs": args.configs,
+            "grid": "quick" if args.quick else "full",
+            "frequencies": list(grid.sine.frequencies),
+            "amplitudes": list(grid.sine.amplitudes),
+            "steps_per_period": grid.sine.steps_per_period,
+            "overrides": overrides,
+            "cases": len(cases),
+            "jobs": jobs,
+            "wall_time": wall,
+            "cpu_time": sum(o.elapsed for o in outcomes),
+            "command": " ".join(sys.argv),
         }
         res = report.write(outcomes, model, settings, args.out, info)
         failed = res["failures"]
-        print(f"wrote {len(res['files'])} files to {os.path.abspath(args.out)} "
-              f"(runs {wall:.1f} s, total {time.perf_counter() - t_start:.1f} s)")
+        print(
+            f"wrote {len(res['files'])} files to {os.path.abspath(args.out)} "
+            f"(runs {wall:.1f} s, total {time.perf_counter() - t_start:.1f} s)"
+        )
         for c in res["conclusions"]:
             print(f"  {c['id']:<17} {c['verdict']}")
         if failed:

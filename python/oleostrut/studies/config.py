@@ -13,7 +13,8 @@ STUDIES = ("landing", "bump", "sine", "checks")
 
 @dataclass(frozen=True)
 class LandingSettings:
-    """MODEL.md §8.2: drop at v_0 (the FMU's initial.sink_speed, 3.05 m/s) for each lift fraction."""
+    """MODEL.md §8.2: drop at v_0 (the FMU's initial.sink_speed, 3.05 m/s) for each lift
+    fraction."""
 
     lift_fractions: tuple = (2.0 / 3.0, 1.0)
     stop_time: float = 1.5
@@ -35,9 +36,41 @@ class BumpSettings:
 # The frequencies of MODEL.md §8.4 and a denser grid around the heave resonance (about 1.45 Hz)
 # and up to the wheel-hop mode (about 26 Hz); every run is cheap, so the dense grid is the default.
 SINE_REQUIRED = (0.5, 1.0, 2.0, 3.0, 5.0, 10.0, 20.0)
-SINE_DENSE = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0,
-              2.2, 2.4, 2.6, 2.8, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0, 15.0, 17.5,
-              20.0)
+SINE_DENSE = (
+    0.5,
+    0.6,
+    0.7,
+    0.8,
+    0.9,
+    1.0,
+    1.1,
+    1.2,
+    1.3,
+    1.4,
+    1.5,
+    1.6,
+    1.7,
+    1.8,
+    1.9,
+    2.0,
+    2.2,
+    2.4,
+    2.6,
+    2.8,
+    3.0,
+    3.5,
+    4.0,
+    4.5,
+    5.0,
+    6.0,
+    7.0,
+    8.0,
+    10.0,
+    12.0,
+    15.0,
+    17.5,
+    20.0,
+)
 SINE_QUICK = (0.5, 1.0, 1.3, 1.6, 2.0, 5.0)
 
 
@@ -53,7 +86,8 @@ class SineSettings:
 
     @staticmethod
     def settling_periods(f: float) -> int:
-        """N_s = max(25, ceil(15 f / Hz)); the tiny offset keeps 15 * 0.2 = 3.0000000000000004 at 3."""
+        """N_s = max(25, ceil(15 f / Hz)); the tiny offset keeps 15 * 0.2 = 3.0000000000000004 at
+        3."""
         return max(25, math.ceil(15.0 * f - 1e-9))
 
 

@@ -50,30 +50,47 @@ def reduce(case, result: fmu.RunResult) -> Outcome:
         m.update(surface=case.meta["surface"], height=case.meta["height"])
     elif case.study == "sine":
         mt = case.meta
-        m = metrics.transmissibility(d, mt["amplitude"], mt["frequency"], mt["settling_periods"],
-                                     mt["window_periods"])
-        (_, b), (a, _) = metrics.sine_windows(mt["frequency"], mt["settling_periods"],
-                                              mt["window_periods"])
+        m = metrics.transmissibility(
+            d, mt["amplitude"], mt["frequency"], mt["settling_periods"], mt["window_periods"]
+        )
+        (_, b), (a, _) = metrics.sine_windows(
+            mt["frequency"], mt["settling_periods"], mt["window_periods"]
+        )
         keep = (d["time"] >= a - 1e-9) & (d["time"] <= b + 1e-9)
         data = d[keep][::4]
     elif case.study == "checks" and case.meta["kind"] == "static":
-        m = {"stroke_start": float(d["strut.stroke"][0]), "stroke_end": float(d["strut.stroke"][-1]),
-             "stroke_drift": float(np.ptp(d["strut.stroke"])),
-             "gas_force": float(d["strut.gas_force"][-1]),
-             "upper_position": float(d["upper.position"][-1]),
-             "lower_position": float(d["lower.position"][-1]),
-             "tire_force": float(d["tire.force"][-1])}
+        m = {
+            "stroke_start": float(d["strut.stroke"][0]),
+            "stroke_end": float(d["strut.stroke"][-1]),
+            "stroke_drift": float(np.ptp(d["strut.stroke"])),
+            "gas_force": float(d["strut.gas_force"][-1]),
+            "upper_position": float(d["upper.position"][-1]),
+            "lower_position": float(d["lower.position"][-1]),
+            "tire_force": float(d["tire.force"][-1]),
+        }
     elif case.study == "checks" and case.meta["kind"] == "oscillation":
         osc = metrics.oscillation_frequency(d["time"], d["upper.position"])
-        m = {"heave_frequency": osc["frequency"], "periods": osc["periods"],
-             "period_spread": osc["period_spread"], "damping_ratio": osc["damping_ratio"],
-             "static_stiffness": metrics.secant_stiffness(d["strut.stroke"], d["strut.gas_force"]),
-             "amplitude": float(0.5 * np.ptp(d["upper.position"])),
-             "stroke_amplitude": float(0.5 * np.ptp(d["strut.stroke"]))}
+        m = {
+            "heave_frequency": osc["frequency"],
+            "periods": osc["periods"],
+            "period_spread": osc["period_spread"],
+            "damping_ratio": osc["damping_ratio"],
+            "static_stiffness": metrics.secant_stiffness(d["strut.stroke"], d["strut.gas_force"]),
+            "amplitude": float(0.5 * np.ptp(d["upper.position"])),
+            "stroke_amplitude": float(0.5 * np.ptp(d["strut.stroke"])),
+        }
     else:
         m = {}
-    return Outcome(case=case, metrics=m, data=data, params=p, calculated=result.calculated,
-                   elapsed=result.elapsed, steps=result.steps, warnings=result.warnings)
+    return Outcome(
+        case=case,
+        metrics=m,
+        data=data,
+        params=p,
+        calculated=result.calculated,
+        elapsed=result.elapsed,
+        steps=result.steps,
+        warnings=result.warnings,
+    )
 
 
 def run_one(case, model=None, tolerance=TOLERANCE) -> Outcome:
@@ -82,7 +99,11 @@ def run_one(case, model=None, tolerance=TOLERANCE) -> Outcome:
     try:
         return reduce(case, fmu.simulate(model, case, tolerance))
     except Exception as e:  # reported per case; the other cases go on
-        msg = str(e) if isinstance(e, fmu.FmuError) else f"{type(e).__name__}: {e}\n{traceback.format_exc()}"
+        msg = (
+            str(e)
+            if isinstance(e, fmu.FmuError)
+            else f"{type(e).__name__}: {e}\n{traceback.format_exc()}"
+        )
         return Outcome(case=case, error=msg, elapsed=time.perf_counter() - t0)
 
 
@@ -103,7 +124,10 @@ def progress_line(i: int, n: int, out: Outcome) -> str:
         return f"{head} FAILED after {out.elapsed:5.2f} s: {out.error.splitlines()[0]}"
     m = out.metrics
     if c.study == "landing":
-        info = f"N_pk {m['load_factor_peak']:.3f}  s_pk {m['stroke_peak'] * 1e3:.1f} mm  eta {m['efficiency']:.3f}"
+        info = (
+            f"N_pk {m['load_factor_peak']:.3f}  s_pk {m['stroke_peak'] * 1e3:.1f} mm  "
+            f"eta {m['efficiency']:.3f}"
+        )
     elif c.study == "bump":
         info = f"dN_max {m['delta_n_max']:.3f}  lift-off {'yes' if m['lift_off'] else 'no'}"
     elif c.study == "sine":
@@ -115,8 +139,9 @@ def progress_line(i: int, n: int, out: Outcome) -> str:
     return f"{head} {out.elapsed:6.2f} s  {out.steps:7d} steps  {info}"
 
 
-def run_cases(cases, model: fmu.Model, jobs: int = 1, tolerance=TOLERANCE,
-              stream=sys.stdout) -> list:
+def run_cases(
+    cases, model: fmu.Model, jobs: int = 1, tolerance=TOLERANCE, stream=sys.stdout
+) -> list:
     """Run every case (in `jobs` processes), printing one progress line per finished case.
     Returns the outcomes in the order of `cases`."""
     n = len(cases)
@@ -131,8 +156,9 @@ def run_cases(cases, model: fmu.Model, jobs: int = 1, tolerance=TOLERANCE,
         return outcomes
     methods = mp.get_all_start_methods()
     ctx = mp.get_context("fork" if "fork" in methods else "spawn")
-    with ctx.Pool(processes=jobs, initializer=_init_worker,
-                  initargs=(model.path, model.unzipdir)) as pool:
+    with ctx.Pool(
+        processes=jobs, initializer=_init_worker, initargs=(model.path, model.unzipdir)
+    ) as pool:
         for i, out in pool.imap_unordered(_work, [(i, cases[i], tolerance) for i in order]):
             outcomes[i] = out
             done += 1

@@ -11,18 +11,40 @@ from ..configurations import STATIC, TOUCHDOWN, configuration_values
 from ..roads import BumpRoad, Road, SteppedSine
 from . import config
 
-
 # Outputs recorded for each kind of case (the sine needs few; it runs longest).
 LANDING_OUTPUTS = (
-    "strut.stroke", "strut.stroke_rate", "strut.force", "strut.gas_force", "strut.hydraulic_force",
-    "strut.friction_force", "strut.stop_force", "gas.pressure", "tire.force", "tire.deflection",
-    "upper.position", "upper.velocity", "upper.acceleration", "lower.position", "lower.velocity",
-    "load_factor", "energy.hydraulic", "energy.friction", "energy.balance_error",
-    "gas.secondary_active", "tire.in_contact",
+    "strut.stroke",
+    "strut.stroke_rate",
+    "strut.force",
+    "strut.gas_force",
+    "strut.hydraulic_force",
+    "strut.friction_force",
+    "strut.stop_force",
+    "gas.pressure",
+    "tire.force",
+    "tire.deflection",
+    "upper.position",
+    "upper.velocity",
+    "upper.acceleration",
+    "lower.position",
+    "lower.velocity",
+    "load_factor",
+    "energy.hydraulic",
+    "energy.friction",
+    "energy.balance_error",
+    "gas.secondary_active",
+    "tire.in_contact",
 )
 BUMP_OUTPUTS = LANDING_OUTPUTS + ("energy.road_work",)
-SINE_OUTPUTS = ("upper.position", "lower.position", "strut.stroke", "strut.force", "tire.force",
-                "gas.secondary_active", "tire.in_contact")
+SINE_OUTPUTS = (
+    "upper.position",
+    "lower.position",
+    "strut.stroke",
+    "strut.force",
+    "tire.force",
+    "gas.secondary_active",
+    "tire.in_contact",
+)
 
 
 @dataclass
@@ -31,7 +53,8 @@ class Case:
 
     study: str  # landing | bump | sine | (anything else for tests)
     config: str  # single | double | custom
-    key: str  # unique within the study and configuration, e.g. "lambda=0.667", "paved", "Z=0.02,f=1.5"
+    # unique within the study and configuration, e.g. "lambda=0.667", "paved", "Z=0.02,f=1.5"
+    key: str
     start_values: dict
     road: Road
     stop_time: float
@@ -62,7 +85,8 @@ class Case:
         bps += [a[0] for a in self.actions if 0.0 < a[0] < self.stop_time]
         bps = np.asarray(bps, dtype=float)
         if bps.size:
-            # A grid point within 1e-6 of a step of a breakpoint gives way to the (exact) breakpoint.
+            # A grid point within 1e-6 of a step of a breakpoint gives way to the (exact)
+            # breakpoint.
             near = np.min(np.abs(t[:, None] - bps[None, :]), axis=1) <= 1e-6 * self.step
             near[0] = near[-1] = False
             t = np.unique(np.concatenate([t[~near], bps]))
@@ -75,8 +99,19 @@ def landing_cases(configs, overrides=None, settings=config.FULL.landing):
         for lam in settings.lift_fractions:
             sv = configuration_values(cfg, overrides.get(cfg) if overrides else None)
             sv.update({"initial.condition": TOUCHDOWN, "lift_fraction": lam})
-            cases.append(Case("landing", cfg, f"lambda={lam:.3f}", sv, Road(), settings.stop_time,
-                              settings.step, LANDING_OUTPUTS, meta={"lift_fraction": lam}))
+            cases.append(
+                Case(
+                    "landing",
+                    cfg,
+                    f"lambda={lam:.3f}",
+                    sv,
+                    Road(),
+                    settings.stop_time,
+                    settings.step,
+                    LANDING_OUTPUTS,
+                    meta={"lift_fraction": lam},
+                )
+            )
     return cases
 
 
@@ -87,8 +122,19 @@ def bump_cases(configs, overrides=None, settings=config.FULL.bump):
             sv = configuration_values(cfg, overrides.get(cfg) if overrides else None)
             sv.update({"initial.condition": STATIC, "lift_fraction": 0.0})
             road = BumpRoad(h, settings.length, settings.speed, settings.t0)
-            cases.append(Case("bump", cfg, surface, sv, road, settings.stop_time, settings.step,
-                              BUMP_OUTPUTS, meta={"surface": surface, "height": h}))
+            cases.append(
+                Case(
+                    "bump",
+                    cfg,
+                    surface,
+                    sv,
+                    road,
+                    settings.stop_time,
+                    settings.step,
+                    BUMP_OUTPUTS,
+                    meta={"surface": surface, "height": h},
+                )
+            )
     return cases
 
 
@@ -99,10 +145,23 @@ def sine_case(cfg, amplitude, frequency, start_values, settings=config.FULL.sine
     sv.update({"initial.condition": STATIC, "lift_fraction": 0.0})
     road = SteppedSine(amplitude, frequency, settings.ramp_periods)
     step = 1.0 / (frequency * settings.steps_per_period)
-    return Case("sine", cfg, f"Z={amplitude:g},f={frequency:g}", sv, road, periods / frequency, step,
-                SINE_OUTPUTS, keep="sine-windows",
-                meta={"amplitude": amplitude, "frequency": frequency, "settling_periods": n_s,
-                      "window_periods": settings.window_periods})
+    return Case(
+        "sine",
+        cfg,
+        f"Z={amplitude:g},f={frequency:g}",
+        sv,
+        road,
+        periods / frequency,
+        step,
+        SINE_OUTPUTS,
+        keep="sine-windows",
+        meta={
+            "amplitude": amplitude,
+            "frequency": frequency,
+            "settling_periods": n_s,
+            "window_periods": settings.window_periods,
+        },
+    )
 
 
 def sine_cases(configs, overrides=None, settings=config.FULL.sine):
@@ -131,16 +190,50 @@ def check_cases(configs, overrides=None):
     for cfg in configs:
         sv = configuration_values(cfg, overrides.get(cfg) if overrides else None)
         static = dict(sv, **{"initial.condition": STATIC, "lift_fraction": 0.0})
-        cases.append(Case("checks", cfg, "static", static, Road(), 0.5, 1e-3,
-                          ("strut.stroke", "strut.gas_force", "gas.pressure", "upper.position",
-                           "lower.position", "tire.force", "strut.force", "upper.velocity"),
-                          meta={"kind": "static"}))
-        osc = dict(sv, **{"initial.condition": STATIC, "lift_fraction": OSCILLATION_LIFT,
-                          "friction.force": 0.0})
-        cases.append(Case("checks", cfg, "free-oscillation", osc, Road(), 6.0, 1e-3,
-                          ("strut.stroke", "strut.gas_force", "upper.position", "lower.position"),
-                          meta={"kind": "oscillation", "lift_step": OSCILLATION_LIFT},
-                          actions=((0.0, "lift_fraction", 0.0),)))
+        cases.append(
+            Case(
+                "checks",
+                cfg,
+                "static",
+                static,
+                Road(),
+                0.5,
+                1e-3,
+                (
+                    "strut.stroke",
+                    "strut.gas_force",
+                    "gas.pressure",
+                    "upper.position",
+                    "lower.position",
+                    "tire.force",
+                    "strut.force",
+                    "upper.velocity",
+                ),
+                meta={"kind": "static"},
+            )
+        )
+        osc = dict(
+            sv,
+            **{
+                "initial.condition": STATIC,
+                "lift_fraction": OSCILLATION_LIFT,
+                "friction.force": 0.0,
+            },
+        )
+        cases.append(
+            Case(
+                "checks",
+                cfg,
+                "free-oscillation",
+                osc,
+                Road(),
+                6.0,
+                1e-3,
+                ("strut.stroke", "strut.gas_force", "upper.position", "lower.position"),
+                meta={"kind": "oscillation", "lift_step": OSCILLATION_LIFT},
+                actions=((0.0, "lift_fraction", 0.0),),
+            )
+        )
     return cases
 
 
