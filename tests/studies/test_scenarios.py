@@ -178,3 +178,22 @@ def test_cli_overrides_parse():
     )
     assert args.studies == ["landing", "bump"] and args.configs == ["double"] and args.quick
     assert len(args.overrides) == 2
+
+
+def test_step_road():
+    step = roads.StepRoad(0.05, t0=0.3)
+    z, zd, zdd = step.profile(np.array([0.0, 0.2999, 0.3, 1.0]))
+    assert list(z) == [0.0, 0.0, 0.05, 0.05] and not zd.any() and not zdd.any()
+    assert step.breakpoints(1.0) == [0.3] and step.breakpoints(0.2) == []
+    assert step.at(0.5) == (0.05, 0.0)
+
+
+def test_input_table_has_the_breakpoints():
+    bump = roads.SEMI_PREPARED
+    table = roads.input_table(bump, t_end=1.0)
+    for b in bump.breakpoints(1.0):
+        assert np.min(np.abs(table["time"] - b)) == 0.0
+    assert np.min(np.diff(table["time"])) > 1e-12
+    z, zd, _ = bump.profile(table["time"])
+    assert np.array_equal(table["road.height"], z) and np.array_equal(table["road.rate"], zd)
+    assert table["road.height"].max() == pytest.approx(bump.height, rel=1e-4)
