@@ -63,12 +63,7 @@ def plot(result, m: dict, path: str) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
-        prog="oleostrut landing",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    ap.add_argument("--fmu", default=paths.DEFAULT_FMU)
+    ap = paths.command_parser("landing", __doc__)
     ap.add_argument("--out", default=paths.OUT, help="folder for landing.png and landing.csv")
     ap.add_argument(
         "--config",

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import argparse
 import os
 import subprocess
 
@@ -12,6 +13,21 @@ DEFAULT_FMU = os.path.join(FMU_DIR, "OleoStrut.fmu")
 SSP_DIR = os.path.join(ROOT, "target", "ssp")
 OUT = os.path.join(ROOT, "out")
 REFERENCE_DIR = os.path.join(ROOT, "tests", "reference")
+
+
+def command_parser(name: str, doc: str, fmu: bool = True) -> argparse.ArgumentParser:
+    """The argument parser of ``oleostrut NAME``: the module docstring as its help, and (with
+    ``fmu``) the --fmu option every simulating command has."""
+    ap = argparse.ArgumentParser(
+        prog=f"oleostrut {name}",
+        description=doc,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    if fmu:
+        ap.add_argument(
+            "--fmu", default=DEFAULT_FMU, help="the FMU (default: target/fmu/OleoStrut.fmu)"
+        )
+    return ap
 
 
 def fmu_path(build: bool = True) -> str:

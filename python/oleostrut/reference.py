@@ -133,12 +133,7 @@ def measure(model: fmu.Model, stream=sys.stdout) -> dict:
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
-        prog="oleostrut reference",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    ap.add_argument("--fmu", default=paths.DEFAULT_FMU)
+    ap = paths.command_parser("reference", __doc__)
     ap.add_argument("--dir", default=paths.REFERENCE_DIR, help="default: tests/reference")
     group = ap.add_mutually_exclusive_group()
     group.add_argument("--write", action="store_true", help="rewrite the reference files")

@@ -13,7 +13,7 @@ from oleostrut.cosim.ecos import run_ecos
 from oleostrut.cosim.example import ENGINE_TOLERANCE, compare, run_scenario
 from oleostrut.cosim.master import System, run_ssp
 from oleostrut.ssp.build import validate_ssp
-from oleostrut.ssp.system import GEARS, SCENARIOS
+from oleostrut.ssp.system import GEARS, MAIN_SHARE, NOSE_SHARE, SCENARIOS
 
 G = 9.80665
 
@@ -91,12 +91,12 @@ def test_bump_under_the_right_main_gear(ssp):
     runs = run_scenario(s, ssp("taxi-bump")[:-14], stop_time=0.7, fine=False)
     e = runs["ecos"]
     # Static equilibrium at the start: each gear carries its share.
-    for gear, share in [("nose", 1700.0), ("left", 3500.0), ("right", 3500.0)]:
+    for gear, share in [("nose", NOSE_SHARE), ("left", MAIN_SHARE), ("right", MAIN_SHARE)]:
         assert e[gear + ".strut.force"][0] == pytest.approx(share * G, rel=1e-3)
         assert np.max(np.abs(e[gear + ".strut.force"][:150] - share * G)) < 1e-3 * share * G
     right, left = e["right.strut.force"], e["left.strut.force"]
-    assert np.max(right) > 1.2 * 3500 * G  # the bump loads the right main gear
-    assert np.max(right) - 3500 * G > 3 * (np.max(left) - 3500 * G)
+    assert np.max(right) > 1.2 * MAIN_SHARE * G  # the bump loads the right main gear
+    assert np.max(right) - MAIN_SHARE * G > 3 * (np.max(left) - MAIN_SHARE * G)
     assert np.max(np.abs(e["airframe.roll.angle"])) > 1e-3
     assert compare(runs)["engines"] <= ENGINE_TOLERANCE
 

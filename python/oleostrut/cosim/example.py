@@ -14,7 +14,6 @@ target/cosim/<scenario>.png, and the time series to target/cosim/<scenario>.csv.
     oleostrut cosim [--quick] [--scenario NAME ...]
 """
 
-import argparse
 import os
 import textwrap
 
@@ -170,7 +169,7 @@ def write_csv(runs, path):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="oleostrut cosim", description=__doc__.splitlines()[0])
+    ap = paths.command_parser("cosim", __doc__, fmu=False)
     ap.add_argument("--ssp-dir", default=paths.SSP_DIR)
     ap.add_argument("--out", default=os.path.join(paths.ROOT, "target", "cosim"))
     ap.add_argument("--scenario", action="append", choices=sorted(SCENARIOS))

@@ -23,7 +23,6 @@ with the right causality and type, every input is driven at most once).
     oleostrut ssp [--fmu-dir target/fmu] [--out target/ssp]
 """
 
-import argparse
 import io
 import os
 import shutil
@@ -415,7 +414,7 @@ def build_all(fmu_dir, out_dir, names=None):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="oleostrut ssp", description=__doc__.splitlines()[0])
+    ap = paths.command_parser("ssp", __doc__, fmu=False)
     ap.add_argument("--fmu-dir", default=paths.FMU_DIR)
     ap.add_argument("--out", default=paths.SSP_DIR)
     args = ap.parse_args(argv)

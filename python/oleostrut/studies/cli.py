@@ -62,11 +62,7 @@ def _override(text):
 
 
 def parser():
-    ap = argparse.ArgumentParser(
-        prog="oleostrut report",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
+    ap = paths.command_parser("report", __doc__)
     ap.add_argument(
         "--studies",
         type=_list("study", config.STUDIES + ("none",)),
@@ -88,9 +84,6 @@ def parser():
         default=[],
         metavar="[CONFIG:]NAME=VALUE",
         help="parameter start value (repeatable)",
-    )
-    ap.add_argument(
-        "--fmu", default=paths.DEFAULT_FMU, help="the FMU (default: target/fmu/OleoStrut.fmu)"
     )
     ap.add_argument(
         "--quick",
