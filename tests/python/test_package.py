@@ -1,5 +1,5 @@
 """The Python package as a user gets it from scripts/setup.sh: the `oleostrut` command in the
-venv with its sub-commands, and imports that need no sys.path edits."""
+venv with its sub-commands, and imports that need no edit of the module search path."""
 
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ def test_an_unknown_command_is_refused(capsys):
     assert "unknown command" in capsys.readouterr().err
 
 
-def test_no_tracked_python_edits_sys_path():
+def test_no_tracked_python_edits_the_module_search_path():
     files = subprocess.run(
         ["git", "ls-files", "*.py"], cwd=ROOT, capture_output=True, text=True, check=True
     ).stdout.split()
