@@ -43,8 +43,9 @@ setup_python() {
     local project="$ROOT/pyproject.toml"
     local version='import sys; print(sys.version.split()[0])' want
     command -v "$python" >/dev/null 2>&1 || die "$python not found (Python 3.11 is expected)"
-    # The stamp ties the venv to the pins, the package's pyproject.toml and the interpreter.
-    want="$(sha256sum "$req" | cut -d' ' -f1) $(sha256sum "$project" | cut -d' ' -f1) $("$python" -c "$version")"
+    # The stamp ties the venv to the pins, the package's pyproject.toml, the checkout the editable
+    # install points at, and the interpreter (last: read back below).
+    want="$(sha256sum "$req" | cut -d' ' -f1) $(sha256sum "$project" | cut -d' ' -f1) $ROOT $("$python" -c "$version")"
     [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] && "$VENV/bin/python" -c '' 2>/dev/null && return 0
 
     # A venv of another interpreter (or a broken one) is rebuilt rather than patched.
