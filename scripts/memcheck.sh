@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Memory safety under a real master (issue 5): runs the FMPy tests (tests/python, every test, and
-# the fresh-process child they start) once under valgrind memcheck, then a short run of the seeded
+# Memory safety under a real master (issue 5): runs the FMPy tests (tests/python, every test but
+# those marked no_memcheck, which run no FMU code the others do not, and the fresh-process child
+# they start) once under valgrind memcheck, then a short run of the seeded
 # C-API fuzzer (tests/fuzz_api.rs: bad blobs, refused calls, discards) under memcheck too, and
 # prints a summary. Fails if valgrind reports any error, or any "definitely lost" block, whose
 # stack lies in our library (OleoStrut.so / liboleostrut.so); Python's own noise (interned objects
@@ -54,7 +55,7 @@ start=$SECONDS
 say "valgrind: pytest tests/python with $fmu"
 # PYTHONMALLOC=malloc: every Python allocation goes through malloc, where memcheck sees it.
 if ! OLEOSTRUT_FMU="$fmu" PYTHONMALLOC=malloc memcheck "$out/fmpy" \
-    "$VENV/bin/python" -m pytest tests/python -q -p no:cacheprovider >"$out/fmpy/pytest.log" 2>&1; then
+    "$VENV/bin/python" -m pytest tests/python -q -p no:cacheprovider -m "not no_memcheck" >"$out/fmpy/pytest.log" 2>&1; then
     tail -n 30 "$out/fmpy/pytest.log" >&2
     say "pytest failed under valgrind"
     status=1

@@ -16,6 +16,7 @@ from oleostrut.paths import ROOT
 COMMAND = os.path.join(os.path.dirname(sys.executable), "oleostrut")
 
 
+@pytest.mark.no_memcheck
 def test_the_console_command_is_installed():
     assert os.access(COMMAND, os.X_OK), f"{COMMAND}: run scripts/setup.sh"
     out = subprocess.run([COMMAND, "--help"], capture_output=True, text=True, check=True).stdout
@@ -23,6 +24,7 @@ def test_the_console_command_is_installed():
         assert re.search(rf"^\s+{name}\s", out, re.M), name
 
 
+@pytest.mark.no_memcheck
 @pytest.mark.parametrize("name", sorted(cli.COMMANDS))
 def test_every_command_has_help(name, capsys):
     with pytest.raises(SystemExit) as info:  # argparse exits after --help

@@ -44,6 +44,7 @@ def test_reference_covers_the_default_experiment(model):
     assert exp["tolerance"] == 1e-6 and exp["step"] == 1e-3
 
 
+@pytest.mark.no_memcheck
 def test_the_bound_is_a_small_factor_above_the_measured_error(model):
     """The justification above, re-measured on this build: the error of the reference settings
     (against h = 0.1 ms and tolerance 1e-10) stays below the bound by a factor of 2 at least, so
