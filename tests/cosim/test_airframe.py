@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
-from fmpy import read_model_description, simulate_fmu
-from fmpy.fmi2 import FMU2Slave
+from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
+
+from oleostrut import fmu as driver
 
 G = 9.80665
 
@@ -70,14 +71,7 @@ def test_constant_forces_give_the_closed_form(fmu):
 
 def _slave(path, name="a"):
     md = read_model_description(path)
-    from fmpy import extract
-
-    s = FMU2Slave(
-        guid=md.guid,
-        unzipDirectory=extract(path),
-        modelIdentifier=md.coSimulation.modelIdentifier,
-        instanceName=name,
-    )
+    s = driver.slave(extract(path), md, name)
     return s, {v.name: v.valueReference for v in md.modelVariables}
 
 
