@@ -1,5 +1,5 @@
 """``oleostrut landing``: simulate the default landing of OleoStrut.fmu through FMPy
-(MODEL.md §8.2) and report it.
+(docs/oleostrut.md §8.2) and report it.
 
 Prints the peak strut force, stroke and load factor, the paper's dimensionless ratio
 a_pk s_pk / v0^2 over the first compression and the energy balance error; writes a plot of the
@@ -8,7 +8,7 @@ strut force against the stroke (landing.png) and the time series (landing.csv).
     oleostrut landing [--fmu target/fmu/OleoStrut.fmu] [--out out] [--set NAME=VALUE ...]
         [--config single|double]
 
-``--set`` passes start values; ``--config single`` is the single-stage strut of MODEL.md §9
+``--set`` passes start values; ``--config single`` is the single-stage strut of docs/oleostrut.md §9
 (configurations.SINGLE_STAGE), ``--set`` values apply on top of it.
 """
 

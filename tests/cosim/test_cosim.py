@@ -1,5 +1,5 @@
 """The coupled system: SSP packages, Ecos against the FMPy master, the bump, and the coupling
-accuracy against the standalone 2-DOF landing (MODEL.md §8.2). Reduced run lengths."""
+accuracy against the standalone 2-DOF landing (docs/oleostrut.md §8.2). Reduced run lengths."""
 
 import math
 

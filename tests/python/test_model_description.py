@@ -1,4 +1,4 @@
-"""OleoStrut.fmu as FMPy reads it: validation, variables and units (MODEL.md §12), GUID,
+"""OleoStrut.fmu as FMPy reads it: validation, variables and units (docs/oleostrut.md §12), GUID,
 experiment."""
 
 from __future__ import annotations
@@ -8,7 +8,8 @@ import pytest
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-# MODEL.md §12. Real parameters: name -> (unit, default); all fixed, defaults at full precision.
+# docs/oleostrut.md §12. Real parameters: name -> (unit, default); all fixed, defaults at full
+# precision.
 P, FIXED = "parameter", "fixed"
 PARAMETERS = {
     "gravity": ("m/s2", 9.80665),
@@ -74,7 +75,7 @@ CALCULATED = {
     "strut.static_stroke": "m",
     "strut.static_stiffness": "N/m",
 }
-# Display units that engineers expect (MODEL.md §12: mm, kN, bar, MPa).
+# Display units that engineers expect (docs/oleostrut.md §12: mm, kN, bar, MPa).
 DISPLAY = {
     "strut.force": ("kN",),
     "strut.stroke": ("mm",),

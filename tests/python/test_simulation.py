@@ -1,5 +1,5 @@
-"""simulate_fmu of OleoStrut.fmu: the default landing (MODEL.md §8.2), its independence of the
-communication step, the single-stage configuration, and the semi-prepared bump (§8.3). The
+"""simulate_fmu of OleoStrut.fmu: the default landing (docs/oleostrut.md §8.2), its independence of
+the communication step, the single-stage configuration, and the semi-prepared bump (§8.3). The
 peaks themselves are checked against the committed reference (test_reference.py); here the
 checks are physical laws the outputs must obey (Newton, the gas law, energy, equilibrium)."""
 
@@ -65,9 +65,9 @@ def test_landing_load_factor_output_matches_strut_force(landing, params):
 
 
 def test_landing_gas_force_follows_the_polytropic_law(landing, params):
-    """strut.gas_force from the stroke alone, with the gas law written out here (MODEL.md §4):
-    primary stage p V1^n = p10 V10^n with V1 = V10 - A s; after break-over both charges at one
-    pressure, p^(1/n) (V10 + V20 - A s) = p10^(1/n) V10 + p20^(1/n) V20."""
+    """strut.gas_force from the stroke alone, with the gas law written out here
+    (docs/oleostrut.md §4): primary stage p V1^n = p10 V10^n with V1 = V10 - A s; after break-over
+    both charges at one pressure, p^(1/n) (V10 + V20 - A s) = p10^(1/n) V10 + p20^(1/n) V20."""
     n, a = params["gas.polytropic_exponent"], params["strut.area_pneumatic"]
     v10, p10 = params["gas.primary.volume"], params["gas.primary.pressure"]
     v20, p20 = params["gas.secondary.volume"], params["gas.secondary.pressure"]
@@ -82,7 +82,8 @@ def test_landing_gas_force_follows_the_polytropic_law(landing, params):
 
 
 def test_landing_energy_balance_closes(landing_metrics):
-    # MODEL.md §7: below 1e-5 of the touchdown kinetic energy at the default tolerance 1e-6.
+    # docs/oleostrut.md §7: below 1e-5 of the touchdown kinetic energy at the default tolerance
+    # 1e-6.
     m = landing_metrics
     assert m["energy_error_max"] < 1e-5 * m["kinetic_energy"], m["energy_error_max"]
 
@@ -101,8 +102,8 @@ def test_landing_obeys_newton_for_the_upper_mass(landing, params):
 
 
 def test_static_start_under_lift_stays_in_equilibrium(unzipdir, params):
-    """MODEL.md §12 `static`: the equilibrium under the current lift fraction (default 2/3),
-    with the tyre carrying (1 - lambda) M_U g + M_L g."""
+    """docs/oleostrut.md §12 `static`: the equilibrium under the current lift fraction (default
+    2/3), with the tyre carrying (1 - lambda) M_U g + M_L g."""
     g, m_u, m_l = params["gravity"], params["upper.mass"], params["lower.mass"]
     weight = (1.0 - params["lift_fraction"]) * m_u * g
     r = simulate(unzipdir, stop_time=0.5, start_values={"initial.condition": 2})
@@ -139,18 +140,20 @@ def test_single_stage_configuration(unzipdir, model_description):
         ],
     )
     assert not np.any(result["gas.secondary_active"])
-    # MODEL.md §9: the single-stage strut's static stroke is 0.220 m (double stage: 0.070 m).
+    # docs/oleostrut.md §9: the single-stage strut's static stroke is 0.220 m (double: 0.070 m).
     assert result["strut.static_stroke"][-1] == pytest.approx(0.220, abs=2e-3)
     m = metrics.energy_error_max(result)
     p = configurations.parameters(model_description, SINGLE_STAGE)
     assert m < 1e-5 * 0.5 * p["upper.mass"] * p["initial.sink_speed"] ** 2
 
 
-# --- MODEL.md §8.3: semi-prepared bump from static equilibrium, no lift --------------------------
+# --- docs/oleostrut.md §8.3: semi-prepared bump from static equilibrium, no lift ----------------
 
 BUMP = roads.SEMI_PREPARED
 BUMP_END = BUMP.t0 + BUMP.duration
-BUMP_STOP = 3.0  # MODEL.md §8.3: the run ends at 3 s; at 1.5 s the heave motion still rings.
+BUMP_STOP = (
+    3.0  # docs/oleostrut.md §8.3: the run ends at 3 s; at 1.5 s the heave motion still rings.
+)
 
 
 @pytest.fixture(scope="module")
@@ -180,8 +183,8 @@ def test_bump_starts_in_static_equilibrium(bump, params):
 
 
 def test_bump_tyre_deflection_follows_the_road(bump, params):
-    """tire.deflection = z_r - y_L (MODEL.md §12) with the road written out here: the bump's
-    analytic height at the output times. The FMU sees simulate_fmu's sampled road (height and
+    """tire.deflection = z_r - y_L (docs/oleostrut.md §12) with the road written out here: the
+    bump's analytic height at the output times. The FMU sees simulate_fmu's sampled road (height and
     rate set at each communication point, extrapolated over the step), which differs from the
     analytic one by the Taylor remainder of one step, (1/2) max|z''| h^2 = 12.7 um here."""
     z, _, zdd = BUMP.profile(bump["time"])

@@ -1,5 +1,5 @@
 """Metrics computed from FMU output (the study functions on short runs) against closed forms
-written out here, independently of the package (MODEL.md §4 and §8.1):
+written out here, independently of the package (docs/oleostrut.md §4 and §8.1):
 
 * static stroke: the gas law inverted for F_g = M_U g;
 * static stiffness K_s = n p_s A_a^2 / V_s;
@@ -68,7 +68,9 @@ def outcome(model, cfg, kind):
 def test_static_stroke(model, cfg):
     p = design(model, cfg)
     _, _, s_s = static_point(p)
-    assert s_s == pytest.approx({"single": 0.220, "double": 0.070}[cfg], abs=1e-9)  # MODEL.md §9
+    assert s_s == pytest.approx(
+        {"single": 0.220, "double": 0.070}[cfg], abs=1e-9
+    )  # docs/oleostrut.md §9
     out = outcome(model, cfg, "static")
     s = out.data["strut.stroke"]
     assert s[0] == pytest.approx(s_s, rel=1e-7)
@@ -84,7 +86,7 @@ def test_static_stroke(model, cfg):
 def test_static_stiffness(model, cfg):
     p = design(model, cfg)
     k_s = k_static(p)
-    assert k_s == pytest.approx(383e3, rel=2e-3)  # MODEL.md §9: 383 kN/m for both
+    assert k_s == pytest.approx(383e3, rel=2e-3)  # docs/oleostrut.md §9: 383 kN/m for both
     out = outcome(model, cfg, "oscillation")
     # Secant of the FMU's gas force over stroke across the +-0.9 mm oscillation.
     assert out.metrics["static_stiffness"] == pytest.approx(k_s, rel=1e-3)
@@ -99,7 +101,7 @@ def test_breakover_stroke(model):
         / A
         * (1.0 - (p["gas.primary.pressure"] / p["gas.secondary.pressure"]) ** (1.0 / n))
     )
-    assert s_b == pytest.approx(0.0851, abs=1e-4)  # MODEL.md §9
+    assert s_b == pytest.approx(0.0851, abs=1e-4)  # docs/oleostrut.md §9
     case = scenarios.landing_cases(["double"], {}, config.FULL.landing)[0]
     r = fmu.simulate(model, case)
     d = r.data
@@ -138,7 +140,7 @@ def test_heave_frequency(model, cfg):
 
 
 def test_heave_identical_for_both_struts(model):
-    """Same static pressure and volume: the same small-motion dynamics (MODEL.md §9)."""
+    """Same static pressure and volume: the same small-motion dynamics (docs/oleostrut.md §9)."""
     f = [outcome(model, c, "oscillation").metrics["heave_frequency"] for c in CONFIGS]
     assert f[0] == pytest.approx(f[1], rel=1e-6)
 

@@ -88,10 +88,11 @@ def test_landing_absorbed_energy_is_the_energy_the_masses_lost(
     quick_report, results, params, cfg, lam
 ):
     """Work-energy over the first compression, from the two masses' equations of motion
-    (MODEL.md §3): M_U dv_U = (F_s - (1 - lambda) M_U g) dt and M_L dv_L = (F_t - F_s - M_L g) dt
-    give  integral(F_s sdot dt) = (kinetic + potential energy lost) + integral(F_t v_L dt),
-    the last term being minus the work done on the tyre. The left side is the report's
-    absorbed energy; the right side uses only positions, velocities and the tyre force."""
+    (docs/oleostrut.md §6.1): M_U dv_U = (F_s - (1 - lambda) M_U g) dt and
+    M_L dv_L = (F_t - F_s - M_L g) dt give
+    integral(F_s sdot dt) = (kinetic + potential energy lost) + integral(F_t v_L dt),
+    the last term being minus the work done on the tyre. The left side is the report's absorbed
+    energy; the right side uses only positions, velocities and the tyre force."""
     r = by(results["landing"], config=cfg, lift_fraction=pytest.approx(lam))
     d = series(quick_report, f"landing_{cfg}_lambda{lam:.3f}.csv")
     first = d[: int(np.argmax(d["strut.stroke"])) + 1]
@@ -122,7 +123,7 @@ def test_large_bumps_double_stage_lower(quick_report, results, params, surface):
     d = by(results["bump"], config="double", surface=surface)
     assert d["delta_n_max"] < s["delta_n_max"]
     assert d["secondary_opened"]  # it is the soft second stage that does it
-    # Delta N_max = max (F_s - M_U g) / (M_U g) recomputed from the raw series (MODEL.md §8.3).
+    # Delta N_max = max (F_s - M_U g) / (M_U g) (docs/oleostrut.md §8.3), from the raw series.
     weight = params["upper.mass"] * params["gravity"]
     for r in (s, d):
         ts = series(quick_report, f"bump_{r['config']}_{surface}.csv")

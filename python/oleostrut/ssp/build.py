@@ -106,9 +106,9 @@ def strut_probe(path, parameters, outputs, inputs=None):
 def static_trim(strut_fmu, airframe_vars, scenario):
     """Airframe attitude and clearance for static equilibrium on the struts (no lift).
 
-    Each strut carries its upper-mass share: stroke s_s (`strut.static_stroke`, MODEL.md §8.1)
-    and tyre deflection (M_U + M_L) g / k_t, so its attachment point sits at
-    y_A = -delta - s_s. The airframe's static loads equal those shares (checked by the Airframe
+    Each strut carries its upper-mass share: stroke s_s (`strut.static_stroke`,
+    docs/oleostrut.md §8.1) and tyre deflection (M_U + M_L) g / k_t, so its attachment point sits
+    at y_A = -delta - s_s. The airframe's static loads equal those shares (checked by the Airframe
     tests for the default geometry), so pitching the airframe to put each attachment point at
     its y_A is an equilibrium of the coupled system.
     """
@@ -365,8 +365,8 @@ def scenario_ssp(scenario: Scenario, fmu_dir, out_dir):
 
 
 def coupling_check_ssp(fmu_dir, out_dir, stop_time=0.3):
-    """Item 5: one strut (MODEL.md §9 defaults, attachment mode, touchdown) on an airframe of
-    mass M_U with its single loaded attachment point at the centre of gravity, started where
+    """Item 5: one strut (docs/oleostrut.md §9 defaults, attachment mode, touchdown) on an airframe
+    of mass M_U with its single loaded attachment point at the centre of gravity, started where
     the standalone 2-DOF landing of §8.2 starts (y_U(0) = -s_air, v = -v_0, lambda = 2/3).
     The other attachment points stay unconnected (zero force)."""
     strut_fmu = os.path.join(fmu_dir, STRUT_FMU)
@@ -386,7 +386,8 @@ def coupling_check_ssp(fmu_dir, out_dir, stop_time=0.3):
     struts = {"gear": (1, {"coupling": 2, "initial.condition": 1})}
     tree = build_ssd(
         "OleoStrut-coupling-check",
-        "One strut on a rigid mass M_U: the 2-DOF landing of MODEL.md 8.2 as a co-simulation",
+        "One strut on a rigid mass M_U: the 2-DOF landing of docs/oleostrut.md §8.2 as a "
+        "co-simulation",
         stop_time,
         airframe,
         struts,

@@ -17,7 +17,7 @@ from ..roads import SEMI_PREPARED, BumpRoad
 G = 9.80665
 P_ATM = 101325.0
 
-# The default double-stage main gear of MODEL.md §9 carries 3500 kg; the airframe of 8.7 t
+# The default double-stage main gear of docs/oleostrut.md §9 carries 3500 kg; the airframe of 8.7 t
 # puts 1700 kg on the nose gear at x = 3.5 m and 3500 kg on each main gear at x = -0.85 m.
 MAIN_SHARE = 3500.0
 NOSE_SHARE = 1700.0
@@ -44,7 +44,7 @@ NOSE_STRUT = {
 }
 MAIN_STRUT = {"upper.mass": MAIN_SHARE}
 
-#: Parameters shared by every strut instance (attachment mode; MODEL.md §6.2, §12).
+#: Parameters shared by every strut instance (attachment mode; docs/oleostrut.md §6.2, §12).
 STRUT_COMMON = {"coupling": ATTACHMENT, "initial.condition": STATIC}  # static: hanging in the air
 
 
@@ -57,7 +57,7 @@ class Scenario:
     stop_time: float
     airframe: dict = field(default_factory=dict)
     struts: dict = field(default_factory=dict)  # gear -> extra parameters
-    #: (gear, road): a 1 - cos bump (MODEL.md §8.3) under that gear, driven by the master
+    #: (gear, road): a 1 - cos bump (docs/oleostrut.md §8.3) under that gear, driven by the master
     bump: tuple[str, BumpRoad] | None = None
 
 

@@ -1,4 +1,5 @@
-"""Command line: run the studies of MODEL.md §8 on OleoStrut.fmu and write the report folder.
+"""Command line: run the studies of docs/oleostrut.md §8 on OleoStrut.fmu and write the report
+folder.
 
     oleostrut report [--studies landing,bump,sine,checks] [--configs single,double]
         [--out out/report] [--set [CONFIG:]NAME=VALUE ...] [--fmu target/fmu/OleoStrut.fmu]

@@ -1,5 +1,5 @@
-"""Study settings (MODEL.md §8) of the paper's studies: the grids of the three studies in a full
-and a reduced (``--quick``) version. The two struts are oleostrut.configurations."""
+"""Study settings (docs/oleostrut.md §8) of the paper's studies: the grids of the three studies in a
+full and a reduced (``--quick``) version. The two struts are oleostrut.configurations."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ STUDIES = ("landing", "bump", "sine", "checks")
 
 @dataclass(frozen=True)
 class LandingSettings:
-    """MODEL.md §8.2: drop at v_0 (the FMU's initial.sink_speed, 3.05 m/s) for each lift
+    """docs/oleostrut.md §8.2: drop at v_0 (the FMU's initial.sink_speed, 3.05 m/s) for each lift
     fraction."""
 
     lift_fractions: tuple = (2.0 / 3.0, 1.0)
@@ -23,7 +23,7 @@ class LandingSettings:
 
 @dataclass(frozen=True)
 class BumpSettings:
-    """MODEL.md §8.3: MIL-A-8863C 1 - cos bumps at V from static equilibrium, lambda = 0."""
+    """docs/oleostrut.md §8.3: MIL-A-8863C 1 - cos bumps at V from static equilibrium, no lift."""
 
     heights: dict = field(default_factory=lambda: dict(roads.BUMP_HEIGHTS))
     length: float = 0.6096
@@ -33,8 +33,9 @@ class BumpSettings:
     step: float = 1e-3
 
 
-# The frequencies of MODEL.md §8.4 and a denser grid around the heave resonance (about 1.45 Hz)
-# and up to the wheel-hop mode (about 26 Hz); every run is cheap, so the dense grid is the default.
+# The frequencies of docs/oleostrut.md §8.4 and a denser grid around the heave resonance (about
+# 1.45 Hz) and up to the wheel-hop mode (about 26 Hz); every run is cheap, so the dense grid is the
+# default.
 SINE_REQUIRED = (0.5, 1.0, 2.0, 3.0, 5.0, 10.0, 20.0)
 SINE_DENSE = (
     0.5,
@@ -76,7 +77,7 @@ SINE_QUICK = (0.5, 1.0, 1.3, 1.6, 2.0, 5.0)
 
 @dataclass(frozen=True)
 class SineSettings:
-    """MODEL.md §8.4: stepped sine from static equilibrium, lambda = 0."""
+    """docs/oleostrut.md §8.4: stepped sine from static equilibrium, lambda = 0."""
 
     amplitudes: tuple = (0.02, 0.05)
     frequencies: tuple = SINE_DENSE

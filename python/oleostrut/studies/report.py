@@ -359,7 +359,7 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
         )
     dbl, sgl = CONFIGS["double"], CONFIGS["single"]
     doc.p(
-        f"Configurations (MODEL.md §9): **double-stage** = the FMU defaults "
+        f"Configurations (docs/oleostrut.md §9): **double-stage** = the FMU defaults "
         f"(V_10 = {dbl['gas.primary.volume'] * 1e3:.4f} l at "
         f"{dbl['gas.primary.pressure'] / 1e6:.3f} MPa, "
         f"V_20 = {dbl['gas.secondary.volume'] * 1e3:.4f} l at "
@@ -383,7 +383,7 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
 
     # Checks
     if res["checks"]:
-        doc.h(2, "Checks: FMU output against closed forms (MODEL.md §4, §8.1)")
+        doc.h(2, "Checks: FMU output against closed forms (docs/oleostrut.md §4, §8.1)")
         rows = []
         for cfg, e in res["checks"].items():
             cf, fm, ca = e["closed_form"], e["fmu"], e["calculated"]
@@ -529,7 +529,7 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
     # Landing
     land = [o for o in ok if o.case.study == "landing"]
     if land:
-        doc.h(2, "Landing (MODEL.md §8.2): v0 = 3.05 m/s")
+        doc.h(2, "Landing (docs/oleostrut.md §8.2): v0 = 3.05 m/s")
         lams = sorted({o.metrics["lift_fraction"] for o in land})
         cfgs = _ordered({o.case.config for o in land})
         header = ["quantity"] + [
@@ -550,7 +550,8 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
         doc.p(
             "Over the first compression t ≤ t_pk = argmax s. Dimensionless ratio = M_U a_pk s_pk / "
             "(2 E_in) "
-            "with E_in = ½ M_U v0² (MODEL.md §8.2; 0.5 for a square-wave strut absorbing only that "
+            "with E_in = ½ M_U v0² (docs/oleostrut.md §8.2; 0.5 for a square-wave strut absorbing "
+            "only that "
             "energy); "
             "variant 1 adds the potential energy (1−λ) M_U g Δy_U to E_in, variant 2 uses F_pk for "
             "M_U a_pk. "
@@ -586,7 +587,8 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
     if bump:
         doc.h(
             2,
-            "Bumps (MODEL.md §8.3): MIL-A-8863C 1 − cos, L = 0.6096 m, V = 3 m/s, from static "
+            "Bumps (docs/oleostrut.md §8.3): MIL-A-8863C 1 − cos, L = 0.6096 m, V = 3 m/s, from "
+            "static "
             "equilibrium",
         )
         surfaces = list(dict.fromkeys(o.metrics["surface"] for o in bump))
@@ -636,7 +638,7 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
     # Transmissibility
     sine = [o for o in ok if o.case.study == "sine"]
     if sine:
-        doc.h(2, "Transmissibility (MODEL.md §8.4): stepped sine from static equilibrium")
+        doc.h(2, "Transmissibility (docs/oleostrut.md §8.4): stepped sine from static equilibrium")
         peaks = res["sine_peaks"]
         amps = sorted({p["amplitude"] for p in peaks})
         cfgs = _ordered({p["config"] for p in peaks})
@@ -680,7 +682,8 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
         doc.p(
             "T = (max y_U − min y_U)/(2Z) over [N_s/f, (N_s+5)/f], N_s = max(25, ⌈15 f⌉); "
             "settling ΔT = "
-            "T / T(previous 5 periods) − 1. * = the frequencies of MODEL.md §8.4. Communication "
+            "T / T(previous 5 periods) − 1. * = the frequencies of docs/oleostrut.md §8.4. "
+            "Communication "
             "step = period/"
             f"{settings['steps_per_period']}. Largest |ΔT| = {st['max_abs_change']:.1e}; "
             + (

@@ -1,5 +1,5 @@
-"""The cases of the three studies (MODEL.md §8.2-8.4). A *case* is one FMU run: start values, a
-road (oleostrut.roads), stop time and communication step."""
+"""The cases of the three studies (docs/oleostrut.md §8.2-8.4). A *case* is one FMU run: start
+values, a road (oleostrut.roads), stop time and communication step."""
 
 from __future__ import annotations
 
@@ -174,14 +174,14 @@ def sine_cases(configs, overrides=None, settings=config.FULL.sine):
     return cases
 
 
-# The checks against closed forms (MODEL.md §8.1): a static run, and a small free heave oscillation
-# about the static point. For the oscillation the seal friction is switched off: 300 N of Coulomb
-# friction would hold the strut (the 1 % lift step moves it with only 343 N) and leave the upper
-# mass bouncing on the tyre alone. The mass starts at the static equilibrium under 1 % rotor lift
-# and the lift is removed at t = 0, so it oscillates about the lift-free static point whose
-# stiffness K_s the closed form gives, with an amplitude of 1.2 mm (about 1 % of the gas column:
-# the gas spring's nonlinearity shifts the frequency by far less than 0.1 %). The orifice damping
-# at such small stroke rates, and the tyre damper, give a damping ratio of about 1e-3.
+# The checks against closed forms (docs/oleostrut.md §8.1): a static run, and a small free heave
+# oscillation about the static point. For the oscillation the seal friction is switched off: 300 N
+# of Coulomb friction would hold the strut (the 1 % lift step moves it with only 343 N) and leave
+# the upper mass bouncing on the tyre alone. The mass starts at the static equilibrium under 1 %
+# rotor lift and the lift is removed at t = 0, so it oscillates about the lift-free static point
+# whose stiffness K_s the closed form gives, with an amplitude of 1.2 mm (about 1 % of the gas
+# column: the gas spring's nonlinearity shifts the frequency by far less than 0.1 %). The orifice
+# damping at such small stroke rates, and the tyre damper, give a damping ratio of about 1e-3.
 OSCILLATION_LIFT = 0.01
 
 
