@@ -1,0 +1,180 @@
+"""FMI cross-check artefacts of the default experiment (FMI-CROSS-CHECK-RULES, §9.1.4 and the CSV
+rules of its appendix): the layout
+
+    <dir>/fmus/2.0/cs/linux64/<tool>/<version>/OleoStrut/
+        OleoStrut.fmu  OleoStrut_ref.csv  OleoStrut_ref.opt  OleoStrut_in.csv  README.md
+
+with at most 10 key outputs in the reference, variable names in double quotes, booleans as 0/1,
+no comments, each file under 1 MB. The reference is the FMU's own result over its default
+experiment (the §8.2 landing of the double stage at λ = 2/3), computed by the same driver as the
+studies.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import re
+import shutil
+
+import numpy as np
+
+from .. import fmu, roads
+from . import scenarios
+
+# The key outputs (the rules recommend at most 10 variables).
+REF_VARIABLES = (
+    "strut.force",
+    "strut.stroke",
+    "strut.stroke_rate",
+    "strut.gas_force",
+    "gas.pressure",
+    "tire.force",
+    "upper.position",
+    "upper.velocity",
+    "upper.acceleration",
+    "lower.position",
+)
+INPUTS = ("road.height", "road.rate", "attachment.position", "attachment.velocity")
+
+
+def _platform() -> str:
+    bits = "64" if platform.architecture()[0] == "64bit" else "32"
+    system = {"Linux": "linux", "Darwin": "darwin", "Windows": "win"}.get(
+        platform.system(), "linux"
+    )
+    return system + bits
+
+
+def tool_and_version(md):
+    """(tool, version) from the model description's generationTool ("oleostrut 0.1.0 (Rust)")."""
+    text = md.generationTool or "OleoStrut"
+    m = re.match(r"\s*([A-Za-z0-9_.-]+)\s+v?([0-9][A-Za-z0-9_.+-]*)", text)
+    if m:
+        return m.group(1), m.group(2)
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", text.strip()) or "OleoStrut", md.version or "0"
+
+
+def _fmt(x: float) -> str:
+    return repr(float(x))  # shortest round-trip literal, C syntax
+
+
+def default_experiment_case(model: fmu.Model, outputs=REF_VARIABLES, step=None, stop=None):
+    """The default experiment as a case: model-description start values, flat road."""
+    exp = model.default_experiment
+    if exp["start"] != 0.0:
+        raise ValueError("the cross-check driver assumes startTime = 0")
+    return scenarios.Case(
+        "crosscheck",
+        "double",
+        "default-experiment",
+        {},
+        roads.Road(),
+        stop or exp["stop"],
+        step or exp["step"],
+        tuple(outputs),
+    )
+
+
+def default_experiment(model: fmu.Model, tolerance=None, step=None) -> fmu.RunResult:
+    """Simulate the default experiment (its tolerance and step unless given)."""
+    exp = model.default_experiment
+    case = default_experiment_case(model, step=step)
+    return fmu.simulate(model, case, tolerance=tolerance or exp["tolerance"])
+
+
+def write_csv(path: str, data, names, fmt=_fmt) -> None:
+    """A result as a cross-check CSV: quoted names, time first, by default the shortest
+    round-trip floats."""
+    cols = ("time",) + tuple(names)
+    with open(path, "w") as f:
+        f.write(",".join(f'"{n}"' for n in cols) + "\n")
+        for row in data:
+            f.write(",".join(fmt(row[n]) for n in cols) + "\n")
+
+
+def write(model: fmu.Model, base_dir: str) -> dict:
+    """Simulate the default experiment and write the cross-check folder; returns its description."""
+    md = model.md
+    name = md.coSimulation.modelIdentifier
+    tool, version = tool_and_version(md)
+    d = os.path.join(base_dir, "fmus", md.fmiVersion, "cs", _platform(), tool, version, name)
+    os.makedirs(d, exist_ok=True)
+    exp = model.default_experiment
+    data = default_experiment(model).data
+
+    ref = os.path.join(d, f"{name}_ref.csv")
+    write_csv(ref, data, REF_VARIABLES)
+
+    opt = os.path.join(d, f"{name}_ref.opt")
+    with open(opt, "w") as f:
+        f.write(
+            f"StartTime, {_fmt(exp['start'])}\nStopTime, {_fmt(exp['stop'])}\n"
+            f"StepSize, {_fmt(exp['step'])}\nRelTol, {_fmt(exp['tolerance'])}\n"
+        )
+
+    # The inputs do not matter in the default experiment: they stay at their start value 0. The
+    # constant table is written anyway, so that a checker that wants an input file for an FMU with
+    # inputs (the FMI Compliance Checker rule) gets the right one.
+    starts = {v.name: float(v.start or 0.0) for v in md.modelVariables if v.name in INPUTS}
+    inp = os.path.join(d, f"{name}_in.csv")
+    with open(inp, "w") as f:
+        f.write(",".join(f'"{n}"' for n in ("time",) + INPUTS) + "\n")
+        for t in (exp["start"], exp["stop"]):
+            f.write(",".join([_fmt(t)] + [_fmt(starts[n]) for n in INPUTS]) + "\n")
+
+    fmu_copy = os.path.join(d, f"{name}.fmu")
+    if os.path.abspath(model.path) != os.path.abspath(fmu_copy):
+        shutil.copyfile(model.path, fmu_copy)
+
+    readme = os.path.join(d, "README.md")
+    with open(readme, "w") as f:
+        f.write(f"""# {name}.fmu: FMI {md.fmiVersion} Co-Simulation, {_platform()}
+
+{md.description or ""}
+
+Generated by {md.generationTool}, GUID {md.guid}.
+
+## Reference result
+
+`{name}_ref.csv` is the FMU's default experiment (`{name}_ref.opt`: start {exp["start"]:g} s, stop
+{exp["stop"]:g} s, communication step {exp["step"]:g} s, relative tolerance {exp["tolerance"]:g}):
+the
+drop landing of docs/oleostrut.md §8.2, the double-stage strut at its default parameters (the
+model-description
+start values), touchdown at 3.05 m/s with a rotor lift of 2/3 of the upper-mass weight. It holds
+{len(REF_VARIABLES)} key outputs, in SI units: {", ".join(f"`{n}`" for n in REF_VARIABLES)}.
+
+It was computed through FMPy's FMU2Slave with `fmi2SetupExperiment(tolerance =
+{exp["tolerance"]:g})`,
+all start values at their defaults, and one `fmi2DoStep` of {exp["step"]:g} s per row.
+
+## Inputs
+
+The FMU has four inputs ({", ".join(f"`{n}`" for n in INPUTS)}). In the default experiment they
+stay at their start values (0: flat road; the attachment inputs are not used in the standalone
+coupling), so they do not matter. `{name}_in.csv` is that constant table, for checkers that want
+an input file.
+
+## Simulating it
+
+```python
+from fmpy import simulate_fmu
+res = simulate_fmu("{name}.fmu", output_interval={exp["step"]:g})   # the default experiment
+```
+
+The FMU's internal integrator (DOPRI5 with error control and event location) sets the accuracy:
+the master's communication step does not limit it. A variable-step master gets the same
+trajectory within the tolerance.
+
+Written by `oleostrut report` and `oleostrut reference` (python/oleostrut/studies/crosscheck.py).
+""")
+    files = [fmu_copy, ref, opt, inp, readme]
+    sizes = {os.path.basename(p): os.path.getsize(p) for p in files}
+    return {
+        "dir": d,
+        "files": files,
+        "sizes": sizes,
+        "rows": int(data.size),
+        "peak_force": float(np.max(data["strut.force"])),
+    }
