@@ -5,6 +5,8 @@
     oleostrut reference  [--write]   check or rewrite tests/reference (reference.py)
     oleostrut ssp        [options]   write and validate the SSP packages (ssp/build.py)
     oleostrut cosim      [options]   run the SSPs on Ecos and the FMPy master (cosim/example.py)
+    oleostrut certify    [options]   the 29.725/29.727 drop-test envelope (workbench/certify.py)
+    oleostrut optimise   [options]   charge and orifice design (workbench/optimise.py)
 
 ``oleostrut COMMAND --help`` lists each command's options.
 """
@@ -22,6 +24,8 @@ COMMANDS = {
     "reference": ("oleostrut.reference", "check or rewrite the committed reference results"),
     "ssp": ("oleostrut.ssp.build", "write and validate the SSP packages (target/ssp)"),
     "cosim": ("oleostrut.cosim.example", "run the SSPs on Ecos and the FMPy master"),
+    "certify": ("oleostrut.workbench.certify", "29.725/29.727 drop-test envelope (out/certify)"),
+    "optimise": ("oleostrut.workbench.optimise", "charge and orifice optimiser (out/optimise)"),
 }
 
 
