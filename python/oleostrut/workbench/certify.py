@@ -119,7 +119,7 @@ def main(argv=None) -> int:
     fmu_path = os.environ.get("OLEOSTRUT_FMU") if args.fmu == paths.DEFAULT_FMU else None
     fmu_path = fmu_path or args.fmu
     if not os.path.isfile(fmu_path):
-        print(f"oleostrut certify: {fmu_path} not found (bash scripts/build-fmu.sh)", file=sys.stderr)
+        print(f"oleostrut certify: {fmu_path} not found (scripts/build-fmu.sh)", file=sys.stderr)
         return 2
     if args.fresh:
         shutil.rmtree(os.path.join(args.out, "parts"), ignore_errors=True)

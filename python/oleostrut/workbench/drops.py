@@ -34,7 +34,6 @@ bottoming: the stroke margin s_max - s_pk must stay above the case file's minimu
 from __future__ import annotations
 
 import math
-import os
 import shutil
 import tempfile
 
@@ -186,6 +185,7 @@ def limit_drop(runner: DropRunner, charge: dict, weight: float, height: float, l
     for iteration in range(1, MAX_ITER + 1):
         w_e = weight * (height + (1.0 - lift) * d) / (height + d)
         eff = first_compression(runner, landing_values(charge, w_e, v0, 0.0))
+        iterations, d_used = iteration, d
         g_d = eff["travel"] - d
         if abs(g_d) < TRAVEL_TOL:
             break
@@ -194,15 +194,14 @@ def limit_drop(runner: DropRunner, charge: dict, weight: float, height: float, l
         else:
             d_next = d - g_d * (d - d_prev) / (g_d - g_prev)
         d_prev, g_prev, d = d, g_d, d_next
-    d = eff["travel"]
     n_j = eff["accel_peak"] / g + 1.0
     return {
         "sink_speed": v0,
         "direct": direct,
         "effective": eff,
         "effective_mass": w_e,
-        "travel": d,
-        "iterations": iteration,
+        "travel": d_used,  # the d of W_e; the drop's own travel is within TRAVEL_TOL of it
+        "iterations": iterations,
         "n_j": n_j,
         "n_725": n_j * w_e / weight + lift,
         "n_direct": direct["accel_peak"] / g + 1.0,

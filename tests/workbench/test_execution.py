@@ -1,0 +1,96 @@
+"""Sweeps on an external Dask cluster (a scheduler and two workers started as separate processes
+on 127.0.0.1): the results equal the same cases run in this process; killing a worker in the
+middle of a sweep still completes it with every case exactly once and the same results; an
+interrupted sweep resumes with only the missing cases."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import signal
+
+import pytest
+
+from oleostrut.workbench import certify, execution
+
+#: Columns that depend on where and how fast a case ran, not on its result.
+VOLATILE = {"elapsed", "worker_pid"}
+
+
+def cases_of(matrix, n_temps=6):
+    """The quick matrix at more temperatures: 2 x 2 x n_temps cases."""
+    temps = [-40.0 + 95.0 * k / (n_temps - 1) for k in range(n_temps)]
+    base = {(c.weight, c.drop_height, c.lift): c for c in matrix.cases}
+    return [dataclasses.replace(c, temperature=t) for c in base.values() for t in temps]
+
+
+def local_rows(runner, cases):
+    return {c.id: certify.evaluate(runner, c) for c in cases}
+
+
+def same(table, expected):
+    rows = table.to_pylist()
+    assert [r["id"] for r in rows] == list(expected)
+    for r in rows:
+        assert not r["error"], r["error"]
+        want = expected[r["id"]]
+        for k, v in want.items():
+            assert r[k] == v or (v != v and r[k] != r[k]), (r["id"], k, r[k], v)
+
+
+def test_external_scheduler(cluster, runner, fmu_path, quick_matrix, tmp_path):
+    cases = quick_matrix.cases
+    table = execution.sweep(
+        cluster.client, cases, fmu_path, str(tmp_path), batch_size=2, progress=False
+    )
+    same(table, local_rows(runner, cases))
+    # Both workers took part, and each kept one FMU instance for all its cases.
+    assert set(table.column("worker_pid").to_pylist()) == cluster.worker_pids()
+
+
+def test_kill_worker_mid_sweep(cluster, runner, fmu_path, quick_matrix, tmp_path):
+    cases = cases_of(quick_matrix)
+    victim = cluster.workers[0]
+
+    def kill(n_done):
+        if n_done == 2 and victim.poll() is None:
+            os.kill(victim.pid, signal.SIGKILL)
+
+    table = execution.sweep(
+        cluster.client, cases, fmu_path, str(tmp_path), batch_size=2, progress=False,
+        on_batch=kill,
+    )  # fmt: skip
+    assert victim.wait(timeout=10) == -signal.SIGKILL
+    ids = table.column("id").to_pylist()
+    assert len(ids) == len(set(ids)) == len(cases)
+    same(table, local_rows(runner, cases))
+    # The parts on disk hold every case once, too.
+    assert sorted(execution.done_ids(os.path.join(tmp_path, "parts"))) == sorted(ids)
+
+
+def test_resume(cluster, runner, fmu_path, quick_matrix, tmp_path):
+    cases = quick_matrix.cases
+    out = str(tmp_path)
+    execution.sweep(
+        cluster.client, cases, fmu_path, out, batch_size=3, progress=False, max_batches=2
+    )
+    first = execution.done_ids(os.path.join(out, "parts"))
+    assert len(first) == 6
+    ran = []
+    table = execution.sweep(
+        cluster.client, cases, fmu_path, out, batch_size=3, progress=False, on_batch=ran.append
+    )
+    assert len(ran) == 2  # only the two missing batches ran
+    assert table.num_rows == len(cases)
+    same(table, local_rows(runner, cases))
+
+
+@pytest.mark.no_memcheck
+def test_progress_line():
+    import io
+
+    buf = io.StringIO()
+    p = execution.Progress("x", 10, stream=buf, every=0.0)
+    p.update(5)
+    assert "5/10 cases" in buf.getvalue() and "cases/s" in buf.getvalue()
+    assert "ETA" in buf.getvalue()
