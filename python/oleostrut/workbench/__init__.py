@@ -5,6 +5,5 @@ design), both run as Dask tasks.
 Modules: ``temperature`` (the gas charge against temperature, docs/oleostrut.md §17), ``cases``
 (the case matrix file), ``drops`` (one drop on a reused FMU instance, the 29.725/29.727 figures),
 ``execution`` (Dask cluster, batches, Parquet parts, resume, progress), ``certify`` and
-``optimise`` (the commands), ``report`` (tables, plots, Markdown and HTML), ``airframe`` (the
-3-gear cases through the FMPy master).
+``optimise`` (the commands) and ``report`` (tables, plots, Markdown and HTML).
 """

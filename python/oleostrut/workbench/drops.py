@@ -42,6 +42,7 @@ import numpy as np
 from fmpy.fmi2 import FMU2Slave, fmi2Boolean, fmi2Real, fmi2ValueReference
 
 from .. import configurations, metrics
+from ..fmu import callbacks
 
 STEP = 1e-3
 STOP = 1.5
@@ -77,7 +78,9 @@ class DropRunner:
             modelIdentifier=self.md.coSimulation.modelIdentifier,
             instanceName="workbench",
         )
-        self.slave.instantiate(loggingOn=False)
+        # The FMU's warnings (a drop that bottoms) are collected, not printed: the rows say it.
+        self.messages: list = []
+        self.slave.instantiate(callbacks=callbacks(self.messages), loggingOn=False)
         self._fresh = True
         self.runs = 0
         v = self.variables
@@ -101,6 +104,7 @@ class DropRunner:
         if not self._fresh:
             s.reset()
         self._fresh = False
+        self.messages.clear()
         self.runs += 1
         s.setupExperiment(tolerance=TOLERANCE, startTime=0.0, stopTime=stop)
         s.enterInitializationMode()
@@ -215,3 +219,44 @@ def reserve_drop(runner, charge, weight, height, lift, height_factor=1.5, lift_f
     m = first_compression(runner, landing_values(charge, weight, sink_speed(h_r, g), lam_r))
     m.update(height=h_r, lift=lam_r, n=m["accel_peak"] / g + 1.0)
     return m
+
+
+def bump_delta_n(runner: DropRunner, charge: dict, weight: float, road, stop: float = 1.2):
+    """Peak load-factor increment max (F_s - W g)/(W g) of a bump taxi from static equilibrium
+    without lift (docs/oleostrut.md §8.3), on the studies' grid (1 ms plus the bump's start and
+    end), driven as ``fmu.simulate`` drives it. ``stop`` cuts the run short of the studies' 3 s:
+    the peak comes while the wheel is on the bump or just after it."""
+    from ..fmu import fmi2Integer
+    from ..studies.scenarios import Case
+
+    values = {
+        **charge,
+        "upper.mass": float(weight),
+        "lift_fraction": 0.0,
+        "coupling": configurations.STANDALONE,
+        "initial.condition": configurations.STATIC,
+    }
+    grid = Case("bump", "custom", "opt", values, road, stop, STEP, ()).grid()
+    z, zd, zdd = road.profile(grid)
+    runner.start(values, stop)
+    s, v = runner.slave, runner.variables
+    comp = s.component
+    in_vr = (fmi2ValueReference * 2)(v["road.height"].valueReference, v["road.rate"].valueReference)
+    in_val, in_der, in_ord = (fmi2Real * 2)(), (fmi2Real * 2)(), (fmi2Integer * 2)(1, 1)
+    f_vr = (fmi2ValueReference * 1)(v["strut.force"].valueReference)
+    f_val = (fmi2Real * 1)()
+    set_real, set_der = s.fmi2SetReal, s.fmi2SetRealInputDerivatives
+    do_step, get_real = s.fmi2DoStep, s.fmi2GetReal
+    get_real(comp, f_vr, 1, f_val)
+    f_max = f_val[0]
+    zl, zdl, zddl, tl = z.tolist(), zd.tolist(), zdd.tolist(), grid.tolist()
+    for k in range(len(tl) - 1):
+        in_val[0], in_val[1] = zl[k], zdl[k]
+        in_der[0], in_der[1] = zdl[k], zddl[k]
+        set_real(comp, in_vr, 2, in_val)
+        set_der(comp, in_vr, 2, in_ord, in_der)
+        do_step(comp, tl[k], tl[k + 1] - tl[k], 1)
+        get_real(comp, f_vr, 1, f_val)
+        f_max = max(f_max, f_val[0])
+    w = weight * runner.defaults["gravity"]
+    return (f_max - w) / w

@@ -34,7 +34,6 @@ import pyarrow.parquet as pq
 EVALUATORS = {
     "drop": "oleostrut.workbench.certify:evaluate",
     "design": "oleostrut.workbench.optimise:evaluate",
-    "airframe": "oleostrut.workbench.airframe:evaluate",
 }
 
 # -- worker side -----------------------------------------------------------------------------
@@ -146,6 +145,12 @@ def close_client(client) -> None:
         cluster.close()
 
 
+def share_fmu(client, fmu_path: str):
+    """The FMU's bytes on every worker (one future; hash=False: a released copy of the same bytes
+    cannot take it down with it)."""
+    return client.scatter(FmuBlob(fmu_path), broadcast=True, hash=False)
+
+
 def batch_key(cases) -> str:
     h = hashlib.sha256("\n".join(c.id for c in cases).encode()).hexdigest()[:20]
     return f"batch-{cases[0].kind}-{h}"
@@ -254,7 +259,7 @@ def sweep(
     if have and progress:
         print(f"{label}: {len(cases) - len(todo)} of {len(cases)} cases already done in {out_dir}")
     if batches:
-        blob = client.scatter(FmuBlob(fmu_path), broadcast=True)
+        blob = share_fmu(client, fmu_path)
         futures = [
             client.submit(run_batch, b, blob, key=batch_key(b), pure=False, retries=2)
             for b in batches
@@ -281,7 +286,7 @@ def sweep(
 
 def parallel_map(client, func, xs, fmu_path: str, batch_size: int = 8, blob=None) -> list:
     """func(x, runner) for every x, as Dask tasks of ``batch_size``; results in order."""
-    blob = blob or client.scatter(FmuBlob(fmu_path), broadcast=True)
+    blob = blob or share_fmu(client, fmu_path)
     chunks = [xs[i : i + batch_size] for i in range(0, len(xs), batch_size)]
     futures = [client.submit(map_batch, func, c, blob, pure=False, retries=2) for c in chunks]
     out: list = []

@@ -210,3 +210,145 @@ def write_certification(table: pa.Table, matrix, out_dir: str, with_report=True)
             f.write(text)
         written.append(name)
     return written
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, float) and x != x:
+        return None
+    return x
+
+
+def write_optimisation(results: dict, problems: dict, settings: dict, out_dir: str) -> list[str]:
+    """optimise.json, optimise.csv/.parquet (one row per design), optimise.md/.html."""
+    import json
+
+    from .optimise import answer
+
+    os.makedirs(out_dir, exist_ok=True)
+    written = []
+    with open(os.path.join(out_dir, "optimise.json"), "w") as f:
+        json.dump(_jsonable({"settings": settings, "results": results}), f, indent=1)
+    written.append("optimise.json")
+    labels = {
+        "default single": results["default"]["single"],
+        "default double": results["default"]["double"],
+        "optimised single": results["single"],
+        "optimised double": results["double"],
+        "double, dN ≤ single's": results["double-vs-single"],
+    }
+    for cfg, front in results.get("pareto", {}).items():
+        for r in front:
+            labels[f"{cfg}, dN ≤ {r['epsilon']:.3f}"] = r
+    rows = []
+    for label, r in labels.items():
+        row = {"design": label}
+        for k in (
+            "n_725",
+            "n_direct",
+            "bump_delta_n",
+            "heave_frequency",
+            "static_stroke",
+            "reserve_stroke_margin",
+            "stroke_peak",
+            "efficiency",
+            "feasible",
+        ):
+            row[k] = r.get(k)
+        row.update({k: float(v) for k, v in r["design"].items()})
+        rows.append(row)
+    written += write_tables(pa.Table.from_pylist(rows), out_dir, "optimise")
+    p = problems["double"]
+    doc = Doc("Charge and orifice optimisation: single vs double stage")
+    ans = answer(results)
+    doc.p(("**Yes.** " if ans["both"] else "**No.** ") + ans["text"])
+    doc.h(2, "Problem")
+    doc.ul(
+        [
+            f"objective: n_725 of the 29.725 limit drop at {p.weight:g} kg, {p.sink_speed:g} m/s, "
+            f"lift {p.lift:.3f} (effective-mass formula, docs/oleostrut.md §17)",
+            f"heave frequency (K_s in series with the tyre) in [{p.heave_band[0]:g}, "
+            f"{p.heave_band[1]:g}] Hz; static stroke in [{p.static_stroke_band[0] * 1e3:g}, "
+            f"{p.static_stroke_band[1] * 1e3:g}] mm",
+            f"29.727 reserve drop (1.5 h, lift {min(1.5 * p.lift, 1):.3f}) stroke margin ≥ "
+            f"{p.reserve_margin * 1e3:g} mm; no bottoming in the limit drop",
+            "semi-prepared bump (53.2 mm at 3 m/s) ΔN evaluated for every design"
+            + (f", at most {p.bump_limit:g}" if p.bump_limit is not None else ""),
+            "variables and bounds: "
+            + "; ".join(f"{n} [{lo:g}, {hi:g}]" for n, (lo, hi) in problems["double"].bounds)
+            + " (single stage: no secondary chamber). Compression orifice area = 4 π d_o²/4 via "
+            "`orifice.diameter`; rebound area = N_e π d_o²/4 via the integer "
+            "`orifice.count_extension`",
+            f"SciPy differential_evolution, popsize {settings['popsize']}, "
+            f"{settings['maxiter']} generations, seed {settings['seed']}, penalties for "
+            "violated constraints; each generation is one set of Dask tasks",
+        ]
+    )
+    doc.h(2, "Designs")
+    header = [
+        "design",
+        "n_725",
+        "bump ΔN",
+        "f_heave Hz",
+        "s_static mm",
+        "reserve margin mm",
+        "η",
+        "p10 MPa",
+        "V10 L",
+        "p20 MPa",
+        "V20 L",
+        "d_o mm",
+        "N_e",
+        "feasible",
+    ]
+
+    def fmt(v, scale=1.0, spec=".3f"):
+        return "–" if v is None or v != v else format(v * scale, spec)
+
+    body = []
+    for r in rows:
+        body.append(
+            [
+                r["design"],
+                fmt(r["n_725"]),
+                fmt(r["bump_delta_n"]),
+                fmt(r["heave_frequency"]),
+                fmt(r["static_stroke"], 1e3, ".1f"),
+                fmt(r["reserve_stroke_margin"], 1e3, ".1f"),
+                fmt(r["efficiency"]),
+                fmt(r.get("gas.primary.pressure"), 1e-6),
+                fmt(r.get("gas.primary.volume"), 1e3),
+                fmt(
+                    r.get("gas.secondary.pressure") if r.get("gas.secondary.volume") else None, 1e-6
+                ),
+                fmt(r.get("gas.secondary.volume"), 1e3),
+                fmt(r.get("orifice.diameter"), 1e3, ".2f"),
+                fmt(r.get("orifice.count_extension"), 1.0, ".0f"),
+                "yes" if r["feasible"] else "**no**",
+            ]
+        )
+    doc.table(header, body)
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for label, r in zip(labels, rows, strict=True):
+        if r["n_725"] is None:
+            continue
+        marker = "o" if "single" in label else "s"
+        ax.plot(r["bump_delta_n"], r["n_725"], marker, label=label)
+    ax.set_xlabel("semi-prepared bump ΔN")
+    ax.set_ylabel("limit-drop load factor n_725")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = os.path.join(out_dir, "optimise_front.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    doc.img(path, "Landing load factor against bump response of every design in the table")
+    written.append("optimise_front.png")
+    for name, text in (("optimise.md", doc.markdown()), ("optimise.html", doc.html())):
+        with open(os.path.join(out_dir, name), "w") as f:
+            f.write(text)
+        written.append(name)
+    return written
