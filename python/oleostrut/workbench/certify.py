@@ -93,6 +93,25 @@ def evaluate(runner, case) -> dict:
     }
 
 
+def evaluate_limit(runner, case) -> dict:
+    """One limit drop with the lift applied directly (a LimitCase): the unit of the throughput
+    benchmark."""
+    charge = temperature.charge_at(case.charge(), case.temperature, case.servicing_temperature)
+    g = runner.defaults["gravity"]
+    values = drops.landing_values(
+        charge, case.weight, drops.sink_speed(case.drop_height, g), case.lift
+    )
+    m = drops.first_compression(runner, values)
+    return {
+        "strut_force_peak": m["force_peak"],
+        "tire_force_peak": m["tire_force_peak"],
+        "stroke_peak": m["stroke_peak"],
+        "accel_peak": m["accel_peak"],
+        "efficiency": m["efficiency"],
+        "n_direct": m["accel_peak"] / g + 1.0,
+    }
+
+
 def parser():
     ap = paths.command_parser("certify", __doc__)
     ap.add_argument("--matrix", help="case-matrix TOML file (default: the package's default.toml)")

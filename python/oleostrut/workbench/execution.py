@@ -34,6 +34,7 @@ import pyarrow.parquet as pq
 EVALUATORS = {
     "drop": "oleostrut.workbench.certify:evaluate",
     "design": "oleostrut.workbench.optimise:evaluate",
+    "limit": "oleostrut.workbench.certify:evaluate_limit",
 }
 
 # -- worker side -----------------------------------------------------------------------------
