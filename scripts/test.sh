@@ -29,6 +29,9 @@ if [ "$built" = yes ]; then
     bash scripts/memcheck.sh || failed+=("memcheck")
     say "co-simulation: scripts/cosim.sh --test"
     bash scripts/cosim.sh --test || failed+=("cosim")
+    # After cosim.sh: the airframe cases need target/ssp.
+    say "pytest tests/workbench"
+    "$VENV/bin/python" -m pytest tests/workbench -q || failed+=("pytest workbench")
 else
     say "pytest skipped: the FMU did not build"
 fi

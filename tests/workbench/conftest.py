@@ -21,6 +21,16 @@ def runner(fmu_path):
 
 
 @pytest.fixture(scope="session")
+def ssp_dir():
+    """target/ssp with the landing packages (scripts/cosim.sh builds them)."""
+    from oleostrut import paths
+
+    if not os.path.isfile(os.path.join(paths.SSP_DIR, "landing-level.ssp")):
+        pytest.fail("target/ssp is missing: run scripts/cosim.sh --test (or oleostrut ssp)")
+    return paths.SSP_DIR
+
+
+@pytest.fixture(scope="session")
 def quick_matrix():
     return cases.load(cases.builtin("quick"))
 

@@ -72,7 +72,7 @@ def test_case_equals_direct_run(runner, unzipdir, params, quick_matrix, index):
     )
 
 
-def test_certify_quick_command(fmu_path, tmp_path, quick_matrix):
+def test_certify_quick_command(fmu_path, tmp_path, quick_matrix, ssp_dir):
     """``oleostrut certify --quick`` on a local cluster: every file, one row per case; a second
     run resumes with nothing to do."""
     out = str(tmp_path / "certify")
@@ -80,11 +80,42 @@ def test_certify_quick_command(fmu_path, tmp_path, quick_matrix):
     for name in ("certify.parquet", "certify.csv", "certify.md", "certify.html"):
         assert os.path.getsize(os.path.join(out, name)) > 0
     table = pq.read_table(os.path.join(out, "certify.parquet"))
-    assert table.num_rows == len(quick_matrix.cases)
-    assert sorted(table.column("id").to_pylist()) == sorted(c.id for c in quick_matrix.cases)
+    every = quick_matrix.all_cases
+    assert table.num_rows == len(every) == len(quick_matrix.cases) + 3
+    assert sorted(table.column("id").to_pylist()) == sorted(c.id for c in every)
     assert not any(table.column("error").to_pylist())
     html = open(os.path.join(out, "certify.html")).read()
+    assert "Airframe cases" in html
     assert html.count("data:image/png;base64,") == 2
     parts = sorted(os.listdir(os.path.join(out, "parts")))
     assert certify.main(["--quick", "--out", out, "--fmu", fmu_path, "--workers", "1"]) == 0
     assert sorted(os.listdir(os.path.join(out, "parts"))) == parts
+
+
+def test_airframe_case_equals_master_run(ssp_dir):
+    """An airframe case on the worker's reused System (run twice: the second after fmi2Reset)
+    equals a fresh run of the package through the FMPy master with the same values."""
+    import numpy as np
+
+    from oleostrut.cosim.example import record_list
+    from oleostrut.cosim.master import System
+    from oleostrut.workbench import airframe
+
+    case = airframe.AirframeCase("landing-rolled", 2.5, 0.5, -20.0, stop_time=0.6)
+    airframe.evaluate(None, airframe.AirframeCase("landing-rolled", 3.05, 2 / 3, 15.0))
+    row = airframe.evaluate(None, case)
+    with System(os.path.join(ssp_dir, "landing-rolled.ssp")) as s:
+        for name, c in s.components.items():
+            if name == "airframe":
+                c.parameters += [("lift_fraction", 0.5), ("initial.sink_speed", 2.5)]
+            else:
+                c.parameters += list(airframe.strut_charge(name, case).items())
+        r = s.run(0.6, 1e-3, derivatives=True, record=record_list())
+    assert row["load_factor_peak"] == np.max(r["airframe.load_factor"])
+    for gear in ("nose", "left", "right"):
+        assert row[f"{gear}.strut_force_peak"] == np.max(r[f"{gear}.strut.force"])
+        assert row[f"{gear}.stroke_peak"] == np.max(r[f"{gear}.strut.stroke"])
+    # The temperature reached the struts: a cold charge strokes further.
+    warm = airframe.evaluate(None, airframe.AirframeCase("landing-rolled", 2.5, 0.5, 40.0,
+                                                          stop_time=0.6))  # fmt: skip
+    assert row["left.stroke_peak"] > warm["left.stroke_peak"]

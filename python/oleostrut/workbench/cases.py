@@ -18,6 +18,11 @@
     limit_load_factor = 3.5          # n_725 must not exceed it
     limit_stroke_margin = 0.0        # m, no bottoming in the limit drop
     reserve_stroke_margin = 0.0      # m, no bottoming in the reserve-energy drop
+    [airframe]                       # optional: 3-gear landings (oleostrut.workbench.airframe)
+    scenario = ["landing-level", "landing-pitched", "landing-rolled"]
+    sink_speed = [3.05]
+    lift = [0.6667]
+    temperature = [15.0]
 
 The files of the package are in ``python/oleostrut/workbench/matrices`` (``default.toml``,
 ``quick.toml``).
@@ -85,6 +90,11 @@ class Matrix:
     criteria: Criteria
     source: str
     warnings: list
+    airframe: list = field(default_factory=list)
+
+    @property
+    def all_cases(self) -> list:
+        return self.cases + self.airframe
 
 
 def _list(table, key, default=None):
@@ -136,7 +146,23 @@ def load(path: str) -> Matrix:
         )
         for w, h, lam, t in itertools.product(weights, heights, lifts, temps)
     ]
+    af = doc.get("airframe")
+    airframe_cases = []
+    if af:
+        from .airframe import AirframeCase
+
+        airframe_cases = [
+            AirframeCase(scenario=sc, sink_speed=v, lift=lam, temperature=t,
+                         servicing_temperature=servicing)
+            for sc, v, lam, t in itertools.product(
+                af.get("scenario", ["landing-level"]),
+                _list(af, "sink_speed", [3.05]),
+                _list(af, "lift", [MAX_LIFT]),
+                _list(af, "temperature", [servicing]),
+            )
+        ]  # fmt: skip
     return Matrix(
+        airframe=airframe_cases,
         title=doc.get("title", os.path.basename(path)),
         cases=cases,
         criteria=crit,

@@ -142,7 +142,10 @@ def main(argv=None) -> int:
         return 2
     if args.fresh:
         shutil.rmtree(os.path.join(args.out, "parts"), ignore_errors=True)
-    print(f"{matrix.title}: {len(matrix.cases)} cases from {path}")
+    print(
+        f"{matrix.title}: {len(matrix.cases)} drop cases and {len(matrix.airframe)} airframe "
+        f"cases from {path}"
+    )
     t0 = time.perf_counter()
     client, dashboard = execution.open_client(args.scheduler, args.workers)
     try:
@@ -150,7 +153,7 @@ def main(argv=None) -> int:
         print(f"Dask: {n_workers} workers at {client.scheduler.address}")
         print(f"dashboard: {dashboard}" if dashboard else "dashboard: none (bokeh not installed)")
         table = execution.sweep(
-            client, matrix.cases, fmu_path, args.out, args.batch_size, label="certify"
+            client, matrix.all_cases, fmu_path, args.out, args.batch_size, label="certify"
         )
     finally:
         execution.close_client(client)
@@ -159,8 +162,9 @@ def main(argv=None) -> int:
     written = report.write_certification(table, matrix, args.out, with_report=not args.no_report)
     rows = table.to_pylist()
     failed = [r for r in rows if r["error"]]
-    passed = sum(r["passed"] for r in rows if not r["error"])
-    print(f"{passed} of {len(rows)} cases pass 29.725 and 29.727 ({len(failed)} errors)")
+    drops_ = [r for r in rows if r["kind"] == "drop"]
+    passed = sum(r["passed"] for r in drops_ if not r["error"])
+    print(f"{passed} of {len(drops_)} drop cases pass 29.725 and 29.727 ({len(failed)} errors)")
     print(f"wrote {', '.join(written)} in {time.perf_counter() - t0:.1f} s")
     return 1 if failed else 0
 

@@ -35,6 +35,7 @@ EVALUATORS = {
     "drop": "oleostrut.workbench.certify:evaluate",
     "design": "oleostrut.workbench.optimise:evaluate",
     "limit": "oleostrut.workbench.certify:evaluate_limit",
+    "airframe": "oleostrut.workbench.airframe:evaluate",
 }
 
 # -- worker side -----------------------------------------------------------------------------
@@ -180,7 +181,9 @@ def read_parts(parts_dir: str, ids=None) -> pa.Table:
 def _write_part(parts_dir: str, key: str, rows: list[dict]) -> None:
     path = os.path.join(parts_dir, key + ".parquet")
     tmp = path + f".{os.getpid()}.tmp"
-    pq.write_table(pa.Table.from_pylist(rows), tmp)
+    # from_pylist takes its columns from the first row: give it every row's keys.
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    pq.write_table(pa.Table.from_pylist([{k: r.get(k) for k in keys} for r in rows]), tmp)
     os.replace(tmp, path)
 
 
@@ -253,7 +256,12 @@ def sweep(
         raise ValueError("the case list has duplicates")
     have = done_ids(parts_dir)
     todo = [c for c in cases if c.id not in have]
-    batches = [todo[i : i + batch_size] for i in range(0, len(todo), batch_size)]
+    # One kind per batch (an airframe case costs a hundred drops).
+    batches = []
+    for kind in dict.fromkeys(c.kind for c in todo):
+        same = [c for c in todo if c.kind == kind]
+        size = batch_size if kind != "airframe" else 1
+        batches += [same[i : i + size] for i in range(0, len(same), size)]
     if max_batches is not None:
         batches = batches[:max_batches]
     bar = Progress(label, len(todo)) if progress else None

@@ -124,7 +124,9 @@ def write_certification(table: pa.Table, matrix, out_dir: str, with_report=True)
     written = write_tables(table, out_dir, "certify")
     if not with_report:
         return written
-    rows = [r for r in table.to_pylist() if not r["error"]]
+    every = [r for r in table.to_pylist() if not r["error"]]
+    rows = [r for r in every if r["kind"] == "drop"]
+    airframe_rows = [r for r in every if r["kind"] == "airframe"]
     doc = Doc(matrix.title)
     n_pass = sum(r["passed"] for r in rows)
     worst_n = max(rows, key=lambda r: r["n_725"])
@@ -205,6 +207,25 @@ def write_certification(table: pa.Table, matrix, out_dir: str, with_report=True)
         for r in rows
     ]
     doc.table(header, body)
+    if airframe_rows:
+        doc.h(2, "Airframe cases (3 gears, FMPy master)")
+        doc.p(
+            "The SSP packages of `oleostrut ssp` (docs/airframe.md), Gauss-Seidel with input "
+            "derivatives at 1 ms, with the case's sink speed, lift and gas temperature."
+        )
+        gears = ("nose", "left", "right")
+        doc.table(
+            ["scenario", "v₀ m/s", "λ", "T °C", "n_pk"]
+            + [f"{g} F_s kN" for g in gears]
+            + [f"{g} margin mm" for g in gears],
+            [
+                [r["scenario"], f"{r['sink_speed']:.3f}", f"{r['lift']:.3f}",
+                 f"{r['temperature']:g}", f"{r['load_factor_peak']:.3f}"]
+                + [f"{r[g + '.strut_force_peak'] / 1e3:.1f}" for g in gears]
+                + [f"{r[g + '.stroke_margin'] * 1e3:.1f}" for g in gears]
+                for r in airframe_rows
+            ],
+        )  # fmt: skip
     for name, text in (("certify.md", doc.markdown()), ("certify.html", doc.html())):
         with open(os.path.join(out_dir, name), "w") as f:
             f.write(text)

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The workbench's `oleostrut optimise` (python/oleostrut/workbench/optimise.py) on the built FMU, on a local
+# Dask cluster (or --scheduler ADDRESS). Extra arguments go to the command, e.g.
+#   bash scripts/optimise.sh --quick
+#   bash scripts/optimise.sh --scheduler tcp://10.0.0.5:8786
+# Writes out/optimise/ (tables, report). See python/README.md.
+set -euo pipefail
+# shellcheck source=scripts/lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cd "$ROOT"
+
+bash scripts/setup.sh
+for arg in "$@"; do
+    case "$arg" in --fmu | --fmu=*) given_fmu=yes ;; esac
+done
+[ -n "${given_fmu:-}" ] || bash scripts/build-fmu.sh >/dev/null
+
+say "oleostrut optimise $*"
+"$VENV/bin/oleostrut" optimise "$@"
