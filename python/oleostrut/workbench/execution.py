@@ -131,7 +131,8 @@ def open_client(scheduler: str | None = None, workers: int | None = None, quiet=
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
-            dashboard_address="127.0.0.1:0" if has_bokeh else None,
+            # Loopback, a free port: the HTTP server (dashboard with Bokeh) never collides.
+            dashboard_address="127.0.0.1:0",
             silence_logs=logging.ERROR if quiet else logging.WARNING,
         )
         client = Client(cluster)
