@@ -420,16 +420,41 @@ def answer(results) -> dict:
             "Yes: an optimised double-stage strut has both the lower landing load factor "
             f"({-change:.1f} % below the optimised single stage) and a bump dN "
             f"{(1 - d['bump_delta_n'] / s['bump_delta_n']) * 100:.1f} % lower, within the same "
-            "constraints. The margin in n_725 is small: the gain of the optimised double stage "
-            "is mostly the bump response."
+            "constraints."
         )
+        if -change < 3.0:
+            text += " The margin in n_725 is small."
     else:
         text += (
             "No: within these bounds and constraints the double stage does not beat the "
             "optimised single stage on both; at a bump response no higher than the single's its "
             f"landing load factor is {change:+.1f} % of the single's."
         )
+    front = results.get("pareto") or {}
+    if front.get("single") and front.get("double"):
+        text += " " + pareto_text(results)
     return {"both": both, "text": text, "double": d}
+
+
+def pareto_text(results) -> str:
+    """What the epsilon-constraint fronts add: the lowest bump dN each stage reaches with a
+    feasible design, and the landing load factor it costs."""
+    out = []
+    for cfg in ("single", "double"):
+        feas = [r for r in [results[cfg], *results["pareto"][cfg]] if r["feasible"]]
+        low = min(feas, key=lambda r: r["bump_delta_n"])
+        infeasible = [r["epsilon"] for r in results["pareto"][cfg] if not r["feasible"]]
+        line = (
+            f"On its front the {cfg} stage reaches bump dN {low['bump_delta_n']:.3f} at n_725 "
+            f"{low['n_725']:.3f}"
+        )
+        if infeasible:
+            worst = max(infeasible)
+            r = next(x for x in results["pareto"][cfg] if x["epsilon"] == worst)
+            binding = ", ".join(k for k, v in r["violations"].items() if v > 0)
+            line += f"; no feasible design has dN <= {worst:.3f} (binding: {binding})"
+        out.append(line + ".")
+    return " ".join(out)
 
 
 if __name__ == "__main__":
