@@ -17,10 +17,11 @@
 //! 1e-10 (`toleranceDefined`), F_peak = max |F| of that reference.
 //!
 //! The solver statistics (accepted/rejected steps, derivative evaluations, events) are not
-//! available through the C API; they come from a replica of `fmi2DoStep` on the crate's Rust
-//! API (same system, tolerances and integrator), which is checked to reproduce the C API's
-//! forces bit for bit (`replica` column), both with the FMU's reuse of the FSAL derivative
-//! across communication points and with it evaluated afresh at every step.
+//! available through the C API (which exports only fmi2* functions); they come from a second
+//! run of the same scenario on the model type itself (`StrutFmu` through `FmuModel`, the code
+//! behind the C API) and `StrutFmu::solver_statistics`, which is checked to reproduce the C
+//! API's forces bit for bit (`replica` column). That reusing the FSAL derivative across
+//! communication points changes no bit is a unit test (src/strut/tests/communication.rs).
 //!
 //! `cargo bench` builds the library's cdylib together with its rlib, into
 //! `target/release/deps/liboleostrut.so` next to the bench executable; that fresh copy is the
@@ -33,11 +34,9 @@ use std::ptr;
 use std::time::{Duration, Instant};
 
 use fmi2_test_support::*;
-use oleostrut::solver::{Integrator, Statistics, Tolerances};
-use oleostrut::strut::dynamics::{InputTrack, Inputs, StrutSystem, N_EVENTS, N_STATES, Y_L, Y_U};
-use oleostrut::strut::initial::initial_state;
-use oleostrut::strut::params::Params;
-use oleostrut::strut::physics::Strut;
+use oleostrut::fmi2::{FmuModel, Logger, StepOutcome};
+use oleostrut::solver::Statistics;
+use oleostrut::strut::fmu::StrutFmu;
 use oleostrut::strut::variables::{vr, INITIAL_STATIC};
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
@@ -45,13 +44,8 @@ const WARNING: fmi2Status = fmi2Status_fmi2Warning;
 
 /// Communication step.
 const H: f64 = 1e-3;
-/// The FMU's default tolerance (used when the master does not define one).
-const DEFAULT_TOLERANCE: f64 = 1e-6;
 /// Reference tolerance for the accuracy column.
 const REFERENCE_TOLERANCE: f64 = 1e-10;
-/// `LOCAL_ERROR_FRACTION` of src/strut/fmu.rs (private there); the replica's bitwise check
-/// against the C API catches a change.
-const LOCAL_ERROR_FRACTION: f64 = 0.3;
 
 /// Semi-prepared bump of MODEL.md §8.3.
 const BUMP_HEIGHT: f64 = 0.0532;
@@ -180,85 +174,38 @@ fn run_c_api(lib: &Fmi2Binding, sc: &Scenario, tolerance: Option<f64>, forces: &
     }
 }
 
-/// The same run on the crate's Rust API, replicating `StrutFmu::do_step` (inputs extrapolated
-/// with their rates, restart modes at each communication point), to read the integrator's
-/// statistics. With `reuse`, the FSAL derivative of the previous step is reused as in the FMU
-/// (`Integrator::advance_reusing`); without, it is evaluated again at every step
-/// (`Integrator::advance`). Returns `strut.force` after every step and the statistics.
-fn run_replica(sc: &Scenario, tolerance: f64, reuse: bool) -> (Vec<f64>, Statistics) {
-    let mut params = Params::default();
+/// The same run on the model type (the code behind the C API), to read the integrator's
+/// statistics. Returns `strut.force` after every step and the statistics.
+fn run_model(sc: &Scenario, tolerance: Option<f64>) -> (Vec<f64>, Statistics) {
+    let log = Logger::new(None, ptr::null_mut(), "bench", &[], false);
+    let mut m: StrutFmu = StrutFmu::new();
     if sc.kind == Kind::Bumps {
-        assert!(params.set_integer(vr::INITIAL_CONDITION, INITIAL_STATIC));
-        assert!(params.set_real(vr::LIFT_FRACTION, 0.0));
+        m.set_integer(vr::INITIAL_CONDITION, INITIAL_STATIC)
+            .expect("initial.condition");
+        m.set_real(vr::LIFT_FRACTION, 0.0).expect("lift_fraction");
     }
-    params.validate().expect("valid parameters");
-    let strut = Strut::new(&params);
-    let lift = params.lift_fraction;
-    let mut x = initial_state(&strut, lift, &Inputs::default()).expect("initial state");
-    let mut integrator = Integrator::<N_STATES, N_EVENTS>::new();
-    let rtol = tolerance * LOCAL_ERROR_FRACTION;
+    m.setup_experiment(tolerance, 0.0).expect("setup");
+    m.exit_initialization(&log).expect("initialization");
     let mut t = 0.0;
     let mut forces = Vec::with_capacity(sc.steps);
     for _ in 0..sc.steps {
-        let (z, r) = if sc.kind == Kind::Bumps {
-            road(t)
-        } else {
-            (0.0, 0.0)
-        };
-        let at_t0 = Inputs {
-            road_height: z,
-            road_rate: r,
-            ..Inputs::default()
-        };
-        let slope = Inputs {
-            road_height: r,
-            ..Inputs::default()
-        };
-        let sys = StrutSystem::new(
-            &strut,
-            lift,
-            InputTrack {
-                t0: t,
-                at_t0,
-                slope,
-                curvature: Inputs::default(),
-            },
-        );
-        let tol = Tolerances {
-            relative: rtol,
-            absolute: sys.absolute_tolerances(rtol),
-            max_step: f64::INFINITY,
-        };
-        let mut modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, t, &x);
-        let t_end = t + H;
-        let key = |t: f64| {
-            let i = sys.inputs.at(t);
-            [
-                i.road_height.to_bits(),
-                i.road_rate.to_bits(),
-                i.attachment_position.to_bits(),
-                i.attachment_velocity.to_bits(),
-                lift.to_bits(),
-                0,
-                0,
-                0,
-            ]
-        };
-        let (k0, k1) = (key(t), key(t_end));
-        let on_event = &mut |_| {};
-        if reuse {
-            integrator.advance_reusing(
-                &sys, &tol, &mut t, &mut x, &mut modes, t_end, on_event, &k0, &k1,
-            )
-        } else {
-            integrator.advance(&sys, &tol, &mut t, &mut x, &mut modes, t_end, on_event)
+        if sc.kind == Kind::Bumps {
+            let (z, r) = road(t);
+            m.set_real(vr::ROAD_HEIGHT, z).expect("road.height");
+            m.set_real(vr::ROAD_RATE, r).expect("road.rate");
         }
-        .expect("replica step");
-        let out_modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, t, &x);
-        forces.push(sys.outputs(t, &x, out_modes).strut_force);
-        debug_assert!(x[Y_L] - x[Y_U] < 1.0);
+        let outcome = m.do_step(H, &log);
+        assert!(
+            matches!(
+                outcome,
+                StepOutcome::Complete | StepOutcome::CompleteWithWarning
+            ),
+            "{outcome:?}"
+        );
+        t += H;
+        forces.push(m.get_real(vr::STRUT_FORCE).expect("strut.force"));
     }
-    (forces, integrator.statistics())
+    (forces, m.solver_statistics())
 }
 
 fn median(v: &mut [Duration]) -> Duration {
@@ -346,16 +293,12 @@ fn main() {
             let reps = times.len();
             let min = *times.iter().min().unwrap();
             let med = median(&mut times);
-            let rtol = tol.unwrap_or(DEFAULT_TOLERANCE);
-            let (replica, stats) = run_replica(sc, rtol, true);
-            let (recomputed, _) = run_replica(sc, rtol, false);
-            let same = |a: &[f64]| {
-                a.len() == forces.len()
-                    && a.iter()
-                        .zip(&forces)
-                        .all(|(x, y)| x.to_bits() == y.to_bits())
-            };
-            let replica_matches = same(&replica) && same(&recomputed);
+            let (replica, stats) = run_model(sc, tol);
+            let replica_matches = replica.len() == forces.len()
+                && replica
+                    .iter()
+                    .zip(&forces)
+                    .all(|(x, y)| x.to_bits() == y.to_bits());
             rows.push(Row {
                 scenario: sc.name,
                 tolerance: label.to_string(),
@@ -423,8 +366,8 @@ fn main() {
          reference = the same FMU at tolerance 1e-10."
     );
     println!(
-        "Statistics from a replica of fmi2DoStep on the Rust API (\"bitwise\": its forces equal \
-         the C API's bit for bit, with and without reusing the FSAL derivative)."
+        "Statistics from the same run on the model type (StrutFmu::solver_statistics; \
+         \"bitwise\": its forces equal the C API's bit for bit)."
     );
     println!(
         "Targets (issue 2): >= 1000x real time at the default tolerance, |dF|/Fpk <= 3e-5 \

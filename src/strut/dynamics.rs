@@ -18,6 +18,19 @@
 //! instantaneous sign of ṡ. F_h is continuous there and only its slope jumps, a kink that the
 //! error control absorbs (MODEL.md §10, first option); this avoids the chattering of a root
 //! finder while the strut rests.
+//!
+//! # Why an explicit integrator (crate `hybrid-ode`, Dormand–Prince 5(4))
+//! * The strut has ten states and a cheap right-hand side, so an explicit method costs six
+//!   evaluations per step and no Jacobian, no linear algebra and no allocation; an implicit
+//!   method would spend more on its Newton iteration than this spends on extra steps.
+//! * The stiffness is moderate: the fastest time constants (stops, tanh friction against the
+//!   lower mass) are about 0.2 ms, i.e. eigenvalues of about -5000 1/s. DOPRI5's stability
+//!   boundary (|hλ| ≈ 3.3) still allows steps of about 0.6 ms against communication steps of
+//!   1 ms, so the step-size control (not stability) decides most of the time.
+//! * Fifth order with local extrapolation is efficient at the tight tolerances the energy
+//!   balance needs, and the free 4th-order dense output lets the discontinuities (tyre
+//!   touchdown, Merritt switch) and kinks be located as roots of `g_i` on the continuous
+//!   extension, so no error-controlled step ever straddles one.
 
 use super::params::Params;
 use super::physics::{Strut, StrutForces};

@@ -2,7 +2,6 @@
 //! input handling and energy bookkeeping, and the model's part of the FMU state.
 
 use std::borrow::Cow;
-use std::cell::Cell;
 use std::marker::PhantomData;
 
 use model_description::{BaseType, Causality, ModelInfo, Variable};
@@ -14,7 +13,7 @@ use super::physics::Strut;
 use super::variables::{self, vr};
 use crate::fmi2::bytes::{ByteReader, ByteWriter};
 use crate::fmi2::{FmuModel, Logger, StepOutcome};
-use crate::solver::{Event, HybridSystem, Integrator, OutOfDomain, SolverError, Tolerances};
+use crate::solver::{Event, HybridSystem, Integrator, SolverError, Statistics, Tolerances};
 
 /// Relative tolerance when the master does not define one (MODEL.md §12 DefaultExperiment).
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
@@ -34,38 +33,9 @@ pub const MIN_TOLERANCE: f64 = 1e-15;
 /// default landing needs about 15 000 per simulated second). An explicit integrator needs steps
 /// of the stiffest time constant, so without a limit a huge communication step (h = 1e6 s) or
 /// extreme but valid parameters (stop.stiffness 1e15 N/m on a 1 g wheel) would hang the master.
-/// Past the limit the step ends with fmi2Discard at the last accepted point.
+/// Past the limit (the integrator's `Tolerances::max_evaluations`) the step ends with
+/// fmi2Discard at the last accepted point.
 pub const MAX_EVALUATIONS_PER_STEP: u64 = 2_000_000;
-
-/// The system with a work budget: once it is spent, every evaluation reports
-/// [`OutOfDomain`], so the integrator stops at its last accepted point.
-struct Budgeted<'a, 's> {
-    sys: &'a StrutSystem<'s>,
-    left: Cell<u64>,
-}
-
-impl HybridSystem<N_STATES, N_EVENTS> for Budgeted<'_, '_> {
-    #[inline]
-    fn derivative(
-        &self,
-        t: f64,
-        x: &[f64; N_STATES],
-        modes: u32,
-        dx: &mut [f64; N_STATES],
-    ) -> Result<(), OutOfDomain> {
-        let left = self.left.get();
-        if left == 0 {
-            return Err(OutOfDomain);
-        }
-        self.left.set(left - 1);
-        self.sys.derivative(t, x, modes, dx)
-    }
-
-    #[inline]
-    fn switching(&self, t: f64, x: &[f64; N_STATES], g: &mut [f64; N_EVENTS]) {
-        self.sys.switching(t, x, g)
-    }
-}
 
 /// Version of this model's part of the FMU state; bump it when the layout changes.
 const PAYLOAD_VERSION: u16 = 1;
@@ -141,6 +111,18 @@ pub struct StrutFmu<I: Interface = Standard> {
 }
 
 impl<I: Interface> StrutFmu<I> {
+    /// The integrator's counters since initialization (accepted and rejected steps,
+    /// right-hand-side evaluations, events), for benchmarks and diagnostics.
+    pub fn solver_statistics(&self) -> Statistics {
+        self.integrator.statistics()
+    }
+
+    /// Makes the next step evaluate its start derivative afresh, as if the inputs had changed.
+    #[cfg(test)]
+    pub(crate) fn invalidate_solver_cache(&mut self) {
+        self.integrator.invalidate();
+    }
+
     /// The strut of the run, or (in Initialization Mode) one built from the current parameters.
     fn strut(&self) -> Result<Cow<'_, Strut>, String> {
         match &self.strut {
@@ -417,6 +399,16 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
                  or their derivatives too large; state kept at the last successful time"
             ));
         }
+        // The integrator reuses the derivative it ended the last step with when this step
+        // starts from the same state (bitwise the same results; one evaluation in about eight
+        // less). That is right only while the right-hand side there is unchanged: the inputs
+        // at this time must be those the last step ended with (set_real watches the tunable
+        // lift fraction; the other parameters cannot change while this integrator lives, a
+        // new one is made at initialization, reset and restore).
+        let start = inputs_to(&self.track(self.inputs).at(self.time));
+        if start.map(f64::to_bits) != self.held.map(f64::to_bits) {
+            self.integrator.invalidate();
+        }
         if let Err(reason) = self.book_input_jump(&strut) {
             return StepOutcome::Discard(reason);
         }
@@ -425,6 +417,7 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
             relative: self.tolerance * LOCAL_ERROR_FRACTION,
             absolute: sys.absolute_tolerances(self.tolerance * LOCAL_ERROR_FRACTION),
             max_step: f64::INFINITY,
+            max_evaluations: MAX_EVALUATIONS_PER_STEP,
         };
         let mut t = self.time;
         let mut modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, t, &self.x);
@@ -438,38 +431,14 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
                 log.event(&format!("t = {:.9} s: {what}", e.time));
             }
         };
-        let budgeted = Budgeted {
-            sys: &sys,
-            left: Cell::new(MAX_EVALUATIONS_PER_STEP),
-        };
-        // Identity of the right-hand side at a time, so that the integrator can reuse the
-        // derivative it ended the previous step with instead of evaluating it again (results
-        // are bitwise the same; one evaluation in about eight less). It is fixed by the inputs
-        // at that time and the tunable lift fraction: the other parameters cannot change while
-        // this integrator lives (a new one is made at initialization, reset and restore).
-        let rhs_key = |t: f64| {
-            let i = sys.inputs.at(t);
-            [
-                i.road_height.to_bits(),
-                i.road_rate.to_bits(),
-                i.attachment_position.to_bits(),
-                i.attachment_velocity.to_bits(),
-                sys.lift_fraction.to_bits(),
-                0,
-                0,
-                0,
-            ]
-        };
-        let result = self.integrator.advance_reusing(
-            &budgeted,
+        let result = self.integrator.advance(
+            &sys,
             &tolerances,
             &mut t,
             &mut self.x,
             &mut modes,
             t_end,
             &mut on_event,
-            &rhs_key(self.time),
-            &rhs_key(t_end),
         );
         // The inputs now hold their extrapolated values at the time reached, so that outputs
         // read before the master sets new inputs belong to the integrated state (a master that
@@ -482,10 +451,6 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
         match result {
             Ok(()) if warned => StepOutcome::CompleteWithWarning,
             Ok(()) => StepOutcome::Complete,
-            Err(_) if budgeted.left.get() == 0 => StepOutcome::Discard(format!(
-                "the step needs more than {MAX_EVALUATIONS_PER_STEP} right-hand-side evaluations \
-                 (work limit); reached t = {t} s of {t_end} s: use shorter communication steps"
-            )),
             Err(e) => StepOutcome::Discard(match e {
                 // The gas volume can only vanish beyond s_max (validated), on the bottoming stop.
                 SolverError::OutOfDomain { time } | SolverError::StepSizeTooSmall { time }
@@ -510,6 +475,11 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
                     format!("chattering switching surface at t = {time} s")
                 }
                 SolverError::NonFinite { time } => format!("non-finite state at t = {time} s"),
+                SolverError::WorkLimit { .. } => format!(
+                    "the step needs more than {MAX_EVALUATIONS_PER_STEP} right-hand-side \
+                     evaluations (work limit); reached t = {t} s of {t_end} s: use shorter \
+                     communication steps"
+                ),
             }),
         }
     }
@@ -545,11 +515,16 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
         } else {
             None
         };
+        let lift = self.params.lift_fraction;
         if !self.params.set_real(vr, value) {
             return Err(format!("value reference {vr} is not a settable Real"));
         }
         if let (Some(e0), Some(e1)) = (before, energy(self)) {
             self.jump_work[1] += e1 - e0;
+        }
+        if self.params.lift_fraction.to_bits() != lift.to_bits() {
+            // The right-hand side changed: the next step evaluates its start afresh.
+            self.integrator.invalidate();
         }
         Ok(())
     }

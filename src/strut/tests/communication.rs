@@ -106,6 +106,51 @@ fn energy_balance_closes_with_sample_and_hold_road_input() {
     assert!(work.abs() > 1.0, "the bump does work on the gear: {work} J");
 }
 
+#[test]
+fn reusing_the_fsal_derivative_changes_no_bit() {
+    // The integrator reuses the derivative it ended a step with; the FMU forgets it when the
+    // inputs at the new start differ from those the last step ended with (sample-and-hold
+    // bump: most steps) or the lift fraction changes (mid-run, below). Forgetting it before
+    // every step must give the very same bits, with more evaluations.
+    let run = |bump_road: bool, fresh: bool| {
+        let mut m = if bump_road {
+            initialized(
+                &[(vr::LIFT_FRACTION, 0.0)],
+                &[(vr::INITIAL_CONDITION, INITIAL_STATIC)],
+                None,
+            )
+        } else {
+            initialized(&[], &[], None)
+        };
+        let mut forces = Vec::new();
+        for k in 0..1000 {
+            if bump_road {
+                let (z, zd) = bump(k as f64 * 1e-3);
+                m.set_real(vr::ROAD_HEIGHT, z).unwrap();
+                m.set_real(vr::ROAD_RATE, zd).unwrap();
+            } else if k == 500 {
+                m.set_real(vr::LIFT_FRACTION, 0.5).unwrap();
+            }
+            if fresh {
+                m.invalidate_solver_cache();
+            }
+            step(&mut m, 1e-3);
+            forces.push(m.get_real(vr::STRUT_FORCE).unwrap().to_bits());
+        }
+        (forces, m.solver_statistics())
+    };
+    for bump_road in [false, true] {
+        let (reused, s_reused) = run(bump_road, false);
+        let (fresh, s_fresh) = run(bump_road, true);
+        assert!(reused == fresh, "bump road {bump_road}: the forces differ");
+        assert_eq!(s_reused.steps, s_fresh.steps);
+        assert!(
+            s_reused.evaluations < s_fresh.evaluations,
+            "{s_reused:?} vs {s_fresh:?}"
+        );
+    }
+}
+
 /// Every Real or Boolean output, read through the FMI getters.
 fn outputs(m: &StrutFmu) -> Vec<(&'static str, f64)> {
     VARIABLES

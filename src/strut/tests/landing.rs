@@ -88,6 +88,7 @@ fn run(
         relative: rtol,
         absolute: sys.absolute_tolerances(rtol),
         max_step: 0.0,
+        max_evaluations: u64::MAX,
     };
     let mut integ = Integrator::<N_STATES, N_EVENTS>::new();
     let mut t = 0.0;
@@ -124,6 +125,7 @@ fn run(
         assert_eq!(t, t_next);
         // New communication step: new input track, restart modes (the inputs may jump in rate).
         sys.inputs = track_at(t, k + 1);
+        integ.invalidate();
         modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, t, &x);
     }
     out

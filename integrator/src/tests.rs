@@ -8,10 +8,11 @@ fn tolerances<const N: usize>(rtol: f64, atol: f64, max_step: f64) -> Tolerances
         relative: rtol,
         absolute: [atol; N],
         max_step,
+        max_evaluations: u64::MAX,
     }
 }
 
-/// Runs `advance` over `[t0, t1]` in `chunks` equal communication steps, collecting events.
+/// Runs `advance` over `[t0, t1]` in `chunks` equal output intervals, collecting events.
 #[allow(clippy::type_complexity)]
 fn integrate<S: HybridSystem<N, M>, const N: usize, const M: usize>(
     integ: &mut Integrator<N, M>,
@@ -215,11 +216,12 @@ impl HybridSystem<1, 1> for Chatter {
     }
 }
 
-/// Tyre: state (y, v) of the wheel bottom, gravity; contact (bit set) while deflection -y > 0.
-struct Tyre {
+/// A mass on a unilateral spring, under gravity: state (y, v); contact (bit set) while the
+/// spring is compressed, -y > 0.
+struct Spring {
     calls: Cell<u32>,
 }
-impl HybridSystem<2, 1> for Tyre {
+impl HybridSystem<2, 1> for Spring {
     fn derivative(
         &self,
         _t: f64,
@@ -274,7 +276,7 @@ fn harmonic_oscillator_accuracy_and_convergence() {
 }
 
 #[test]
-fn splitting_into_communication_steps_does_not_matter() {
+fn splitting_into_intervals_does_not_matter() {
     let tol = tolerances(1e-8, 1e-8, f64::INFINITY);
     let start = (0.0, [2.0, 0.0], 0);
     let mut one = Integrator::new();
@@ -285,7 +287,7 @@ fn splitting_into_communication_steps_does_not_matter() {
     r2.unwrap();
     let diff = (x1[0] - x2[0]).abs().max((x1[1] - x2[1]).abs());
     assert!(diff < 1e-7, "one call vs 1000 calls differ by {diff:e}");
-    // The clipped last steps must not have shrunk the proposal to the communication step.
+    // The clipped last steps must not have shrunk the proposal to the output interval.
     assert!(
         many.proposed_step() > 5e-3,
         "proposal shrank to {:e}",
@@ -317,10 +319,10 @@ fn bouncing_ball_events_match_closed_form() {
 
     assert_eq!(events.len(), 6, "{events:?}");
     assert_eq!(integ.statistics().events, 6);
-    // Free fall is integrated exactly, so the first touchdown is rounding-limited.
+    // Free fall is integrated exactly, so the first impact is rounding-limited.
     assert!(
         (events[0].time - t1).abs() < 1e-10,
-        "touchdown {} vs {t1}",
+        "impact {} vs {t1}",
         events[0].time
     );
     for (j, e) in events.iter().enumerate() {
@@ -419,7 +421,7 @@ fn dense_output_is_exact_for_quartics() {
 
 #[test]
 fn restart_modes_resolves_zero_by_direction() {
-    let sys = Tyre {
+    let sys = Spring {
         calls: Cell::new(0),
     };
     type I = Integrator<2, 1>;
@@ -427,7 +429,7 @@ fn restart_modes_resolves_zero_by_direction() {
     assert_eq!(I::restart_modes(&sys, 0.0, &[-0.01, 0.0]), 1);
     assert_eq!(I::restart_modes(&sys, 0.0, &[0.01, 0.0]), 0);
     assert_eq!(sys.calls.get(), 0);
-    // Touching with sink speed: contact. Touching while lifting off: no contact.
+    // Touching while approaching: contact. Touching while lifting off: no contact.
     assert_eq!(I::restart_modes(&sys, 0.0, &[0.0, -3.05]), 1);
     assert_eq!(I::restart_modes(&sys, 0.0, &[0.0, 3.05]), 0);
     // At rest on the ground, pressed by gravity: second order decides -> contact.
@@ -438,9 +440,9 @@ fn restart_modes_resolves_zero_by_direction() {
 }
 
 #[test]
-fn touchdown_at_start_integrates_in_contact() {
-    // delta = 0 and delta' > 0 at t = 0: must start in contact and compress immediately.
-    let sys = Tyre {
+fn impact_at_start_integrates_in_contact() {
+    // Deflection 0 and growing at t = 0: must start in contact and compress immediately.
+    let sys = Spring {
         calls: Cell::new(0),
     };
     let x0 = [0.0, -3.05];
@@ -563,7 +565,14 @@ fn deterministic_and_restartable_from_proposed_step() {
     assert_eq!(x1.map(f64::to_bits), x2.map(f64::to_bits));
     assert_eq!(m1, m2);
     assert_eq!(e1, e2);
-    assert_eq!(first.statistics(), restored.statistics());
+    // The continued integrator reused the derivative it ended with; the restored one (no
+    // cache) evaluated it once more.
+    let (s1, s2) = (first.statistics(), restored.statistics());
+    assert_eq!(
+        (s1.steps, s1.rejected, s1.events),
+        (s2.steps, s2.rejected, s2.events)
+    );
+    assert_eq!(s1.evaluations + 1, s2.evaluations);
     assert_eq!(
         first.proposed_step().to_bits(),
         restored.proposed_step().to_bits()
@@ -571,7 +580,7 @@ fn deterministic_and_restartable_from_proposed_step() {
 }
 
 // ---------------------------------------------------------------------------------------
-// Benchmark: `cargo test --release --lib solver::tests::bench -- --ignored --nocapture`
+// Benchmark: `cargo test --release -p hybrid-ode bench -- --ignored --nocapture`
 
 /// Five unit masses in a damped spring chain (10 states), stiffest eigenvalue ~ 2000 1/s.
 struct Chain;
@@ -614,7 +623,7 @@ fn bench_chain_cost_per_step() {
     x0[9] = 1.0;
     let reps = 300;
     let mut stats = Statistics::default();
-    let mut sink = 0.0;
+    let mut checksum = 0.0;
     // Minimum over repetitions: robust against other load on the machine.
     let mut best = f64::INFINITY;
     for _ in 0..reps {
@@ -623,15 +632,180 @@ fn bench_chain_cost_per_step() {
         let (r, _, x, _, _) = integrate(&mut integ, &Chain, &tol, (0.0, x0, 1), 1.0, 1000);
         best = best.min(start.elapsed().as_secs_f64());
         r.unwrap();
-        sink += x[0];
+        checksum += x[0];
         stats = integ.statistics();
     }
     let per_run = best;
     println!(
-        "chain: {:?}; {:.1} us per 1 s run (1000 advance calls); {:.0} ns per step; {:.1} ns per evaluation ({sink})",
+        "chain: {:?}; {:.1} us per 1 s run (1000 advance calls); {:.0} ns per step; {:.1} ns per evaluation ({checksum})",
         stats,
         per_run * 1e6,
         per_run * 1e9 / stats.steps as f64,
         per_run * 1e9 / stats.evaluations as f64,
     );
+}
+
+// ---------------------------------------------------------------------------------------
+// Reuse of the FSAL derivative across calls, and the work limit
+
+/// A damped oscillator pushed by a step input `u` held over each call, with a stop at
+/// x = -0.5 (mode bit 0 while x < -0.5) and a time switch at t = 2.5 exactly on an
+/// interval end (bit 1 while t < 2.5).
+struct Forced {
+    u: f64,
+}
+impl HybridSystem<2, 2> for Forced {
+    fn derivative(
+        &self,
+        t: f64,
+        x: &[f64; 2],
+        m: u32,
+        dx: &mut [f64; 2],
+    ) -> Result<(), OutOfDomain> {
+        let stop = if m & 1 != 0 { -1e3 * (x[0] + 0.5) } else { 0.0 };
+        let late = if m & 2 != 0 { 0.0 } else { 0.3 * t.sin() };
+        dx[0] = x[1];
+        dx[1] = self.u - 4.0 * x[0] - 0.2 * x[1] + stop + late;
+        Ok(())
+    }
+    fn switching(&self, t: f64, x: &[f64; 2], g: &mut [f64; 2]) {
+        g[0] = -0.5 - x[0];
+        g[1] = 2.5 - t;
+    }
+}
+
+/// Runs 0..6 in steps of 0.25 with `u` changing every 1.0, invalidating the integrator's
+/// cache when `u` changes, or (without `reuse`) before every call.
+fn forced_run(reuse: bool) -> (Vec<[u64; 2]>, Statistics) {
+    let tol = tolerances(1e-9, 1e-9, f64::INFINITY);
+    let mut integ = Integrator::<2, 2>::new();
+    let (mut t, mut x) = (0.0, [0.0, 2.0]);
+    let mut out = Vec::new();
+    let mut u = f64::NAN;
+    for k in 0..24 {
+        let sys = Forced {
+            u: (k / 4) as f64 * 0.7 - 1.0,
+        };
+        if !reuse || sys.u != u {
+            integ.invalidate();
+        }
+        u = sys.u;
+        let mut m = Integrator::<2, 2>::restart_modes(&sys, t, &x);
+        let t_end = 0.25 * (k + 1) as f64;
+        integ
+            .advance(&sys, &tol, &mut t, &mut x, &mut m, t_end, &mut |_| {})
+            .unwrap();
+        out.push(x.map(f64::to_bits));
+    }
+    (out, integ.statistics())
+}
+
+#[test]
+fn reusing_the_fsal_derivative_changes_no_bit() {
+    let (plain, s_plain) = forced_run(false);
+    let (reused, s_reused) = forced_run(true);
+    assert_eq!(plain, reused);
+    assert_eq!(s_plain.steps, s_reused.steps);
+    assert!(s_plain.events >= 3, "{s_plain:?}");
+    // 24 calls, of which the first, the five after an input change and the one after the
+    // event at t = 2.5 (an interval end) cannot reuse.
+    assert_eq!(s_plain.evaluations - s_reused.evaluations, 24 - 7);
+    // A copy of the integrator carries the cache with it; a fresh one with the proposed
+    // step alone (a restored state) recomputes and continues identically.
+    let sys = Forced { u: 0.4 };
+    let tol = tolerances(1e-9, 1e-9, f64::INFINITY);
+    let mut a = Integrator::<2, 2>::new();
+    let (mut t, mut x, mut m) = (0.0, [0.2, 0.0], 0);
+    a.advance(&sys, &tol, &mut t, &mut x, &mut m, 0.5, &mut |_| {})
+        .unwrap();
+    let mut b = Integrator::<2, 2>::new();
+    b.set_proposed_step(a.proposed_step());
+    let mut runs = Vec::new();
+    for integ in [&mut a, &mut b] {
+        let (mut t, mut x, mut m) = (t, x, m);
+        for k in 1..=4 {
+            let t_end = 0.5 + 0.5 * k as f64;
+            integ
+                .advance(&sys, &tol, &mut t, &mut x, &mut m, t_end, &mut |_| {})
+                .unwrap();
+        }
+        runs.push((t.to_bits(), x.map(f64::to_bits), m));
+    }
+    assert_eq!(runs[0], runs[1]);
+}
+
+#[test]
+fn a_stale_derivative_is_not_reused_after_invalidate() {
+    // Same start point, a different system: without `invalidate` the first stage would use
+    // the old derivative.
+    let tol = tolerances(1e-9, 1e-9, f64::INFINITY);
+    let run = |invalidate: bool| {
+        let mut integ = Integrator::<2, 2>::new();
+        let (mut t, mut x, mut m) = (0.0, [0.2, 0.0], 0);
+        let first = Forced { u: 0.4 };
+        integ
+            .advance(&first, &tol, &mut t, &mut x, &mut m, 0.5, &mut |_| {})
+            .unwrap();
+        if invalidate {
+            integ.invalidate();
+        }
+        let second = Forced { u: -0.4 };
+        integ
+            .advance(&second, &tol, &mut t, &mut x, &mut m, 1.0, &mut |_| {})
+            .unwrap();
+        x
+    };
+    let mut fresh = Integrator::<2, 2>::new();
+    let (mut t, mut x, mut m) = (0.0, [0.2, 0.0], 0);
+    fresh
+        .advance(
+            &Forced { u: 0.4 },
+            &tol,
+            &mut t,
+            &mut x,
+            &mut m,
+            0.5,
+            &mut |_| {},
+        )
+        .unwrap();
+    let mut restarted = Integrator::<2, 2>::new();
+    restarted.set_proposed_step(fresh.proposed_step());
+    restarted
+        .advance(
+            &Forced { u: -0.4 },
+            &tol,
+            &mut t,
+            &mut x,
+            &mut m,
+            1.0,
+            &mut |_| {},
+        )
+        .unwrap();
+    assert_eq!(run(true).map(f64::to_bits), x.map(f64::to_bits));
+    assert_ne!(run(false).map(f64::to_bits), x.map(f64::to_bits));
+}
+
+#[test]
+fn work_limit_stops_at_the_last_accepted_point() {
+    let sys = Ball { k: 1e5, c: 20.0 };
+    let mut tol = tolerances(1e-7, 1e-9, f64::INFINITY);
+    let start = (0.0, [0.3, 0.0], 1);
+    // Unlimited reference, in steps.
+    let mut free = Integrator::new();
+    let (r, ..) = integrate(&mut free, &sys, &tol, start, 1.5, 1);
+    r.unwrap();
+    let needed = free.statistics().evaluations;
+    tol.max_evaluations = needed / 2;
+    let mut limited = Integrator::new();
+    let (mut t, mut x, mut m) = start;
+    let r = limited.advance(&sys, &tol, &mut t, &mut x, &mut m, 1.5, &mut |_| {});
+    assert_eq!(r, Err(SolverError::WorkLimit { time: t }));
+    assert!(t > 0.0 && t < 1.5, "{t}");
+    assert_eq!(limited.statistics().evaluations, needed / 2);
+    assert!(x.iter().all(|v| v.is_finite()));
+    // The budget is per call: the next one continues from the point reached.
+    tol.max_evaluations = needed;
+    let r = limited.advance(&sys, &tol, &mut t, &mut x, &mut m, 1.5, &mut |_| {});
+    assert!(r.is_ok(), "{r:?}");
+    assert_eq!(t, 1.5);
 }

@@ -1,0 +1,442 @@
+//! The method and its driver: Dormand–Prince 5(4) steps under the step-size controller, with
+//! the modes held within each step, events located on the dense output, and the FSAL
+//! derivative carried from one call to the next.
+
+// The inner loops run in lock step over several fixed-size arrays; index loops are clearest.
+#![allow(clippy::needless_range_loop)]
+
+use crate::controller::{initial_step, next_step, shrink_factor, FAIL_SHRINK, LAST_STEP_STRETCH};
+use crate::dense::Dense;
+use crate::evaluation::{all_finite, eval, Counter, Fail};
+use crate::events::{locate, mode_mask, resolve_modes, Point, MAX_EVENTS_PER_CALL};
+use crate::tableau::*;
+use crate::{modes_from_signs, Event, HybridSystem, SolverError, Statistics, Tolerances};
+
+/// FSAL derivative and switching functions at the point where the last call ended.
+/// Updated in place (no `Option` moves of the whole record on the hot path).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Fsal<const N: usize, const M: usize> {
+    /// False until a call completes with a current derivative, and after
+    /// [`Integrator::invalidate`].
+    valid: bool,
+    t: f64,
+    x: [f64; N],
+    modes: u32,
+    k1: [f64; N],
+    g: [f64; M],
+}
+
+/// Explicit Dormand–Prince 5(4) integrator for a [`HybridSystem`] with `N` states and `M`
+/// switching functions. Fixed-size arrays only: no heap allocation anywhere.
+///
+/// The only integration state is the proposed step size; see the crate documentation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Integrator<const N: usize, const M: usize> {
+    /// Proposed size of the next step; 0 = choose automatically.
+    h: f64,
+    /// Statistics, and the work limit of the current call.
+    count: Counter,
+    /// End point of the last call, if it completed.
+    fsal: Fsal<N, M>,
+}
+
+impl<const N: usize, const M: usize> Default for Integrator<N, M> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Scratch of one step, on the stack. `t`, `x`, `k1` are the last accepted point and the
+/// derivative there under the current modes.
+struct Work<const N: usize> {
+    t: f64,
+    x: [f64; N],
+    k1: [f64; N],
+    k2: [f64; N],
+    k3: [f64; N],
+    k4: [f64; N],
+    k5: [f64; N],
+    k6: [f64; N],
+    k7: [f64; N],
+    y: [f64; N],
+    x_new: [f64; N],
+}
+
+fn fail_error(f: Fail, time: f64) -> SolverError {
+    match f {
+        Fail::Domain => SolverError::OutOfDomain { time },
+        Fail::NonFinite => SolverError::NonFinite { time },
+        Fail::WorkLimit => SolverError::WorkLimit { time },
+    }
+}
+
+impl<const N: usize, const M: usize> Integrator<N, M> {
+    pub fn new() -> Self {
+        const { assert!(N >= 1 && M <= 32, "need N >= 1 states and M <= 32 switches") };
+        Self {
+            h: 0.0,
+            count: Counter::unlimited(),
+            fsal: Fsal {
+                valid: false,
+                t: 0.0,
+                x: [0.0; N],
+                modes: 0,
+                k1: [0.0; N],
+                g: [0.0; M],
+            },
+        }
+    }
+
+    /// Size of the next step the integrator will try (0 = not chosen yet).
+    pub fn proposed_step(&self) -> f64 {
+        self.h
+    }
+
+    /// Restores the proposed step size (e.g. from a saved simulation state). 0, negative or
+    /// non-finite values mean "choose automatically" (Hairer's initial-step heuristic).
+    pub fn set_proposed_step(&mut self, h: f64) {
+        self.h = if h > 0.0 && h.is_finite() { h } else { 0.0 };
+    }
+
+    pub fn statistics(&self) -> Statistics {
+        self.count.stats
+    }
+
+    pub fn reset_statistics(&mut self) {
+        self.count.stats = Statistics::default();
+    }
+
+    /// Forgets the derivative of the point where the last call ended, so that the next call
+    /// evaluates it afresh. Call it whenever the system changes between calls at that point
+    /// (an input or parameter that moves the right-hand side there); see [`Self::advance`].
+    pub fn invalidate(&mut self) {
+        self.fsal.valid = false;
+    }
+
+    /// Modes at a (re)start point: bit `i` is set where `g_i(t, x) > 0`. Where `g_i == 0`
+    /// exactly, the direction of motion decides: the derivative under the provisional modes
+    /// (bits from `g > 0`) drives a short Heun probe to `t + eps` (`eps = max(1e-9, 1e-12 |t|)`),
+    /// and the bit is set if `g_i > 0` there. Costs two derivative evaluations, and only
+    /// when some `g_i` is exactly zero.
+    pub fn restart_modes<S: HybridSystem<N, M>>(sys: &S, t: f64, x: &[f64; N]) -> u32 {
+        let mut g = [0.0; M];
+        sys.switching(t, x, &mut g);
+        resolve_modes(sys, &mut Counter::unlimited(), t, x, &g)
+    }
+
+    /// Integrates from `*t` to `t_end`, holding `modes` fixed within each step and locating
+    /// every sign change of a switching function (reported through `on_event`, after which
+    /// the modes are re-evaluated with [`Self::restart_modes`] and the integration restarts).
+    ///
+    /// On success `*t == t_end` exactly. On error `*t`, `*x` and `*modes` hold the last
+    /// accepted point (a step end or a located event). `t_end <= *t` does nothing.
+    /// `modes` should be consistent with the signs of `g` at the start, normally from
+    /// [`Self::restart_modes`] (an inconsistent bit is corrected by an event right after the
+    /// start); bits at or above `M` are passed through untouched. `tol.max_step <= 0` means
+    /// unlimited; `tol.absolute` should be positive.
+    ///
+    /// When the call starts where the previous call ended (same `t`, `x` and `modes`,
+    /// bitwise), the derivative and switching functions evaluated there are reused instead of
+    /// evaluated again: the same bits, if `sys` agrees there with the previous call's system.
+    /// If it may not (an input or parameter changed), call [`Self::invalidate`] first.
+    ///
+    /// A trial step whose right-hand side returns `OutOfDomain` or a non-finite value is
+    /// rejected and retried with a quarter of the step; only when the step would fall below
+    /// `16 eps max(|t|, |t_end|)` is that reported (`OutOfDomain` / `NonFinite` after such
+    /// a failure, `StepSizeTooSmall` after failed error tests). A failure at an accepted point
+    /// (the start, or just after an event) is reported at once, and so is a spent
+    /// `tol.max_evaluations` (`WorkLimit`).
+    ///
+    /// After an event the step size restarts as at a start (the cautious initial-step
+    /// estimate) unless the proposal is smaller: the new mode is a new smooth right-hand side.
+    ///
+    /// Cost: one derivative evaluation (FSAL restart) and one `switching` call per call (none
+    /// when the FSAL derivative is reused), six evaluations and one `switching` call per step,
+    /// plus the root finding and two evaluations at events.
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance<S: HybridSystem<N, M>>(
+        &mut self,
+        sys: &S,
+        tol: &Tolerances<N>,
+        t: &mut f64,
+        x: &mut [f64; N],
+        modes: &mut u32,
+        t_end: f64,
+        on_event: &mut dyn FnMut(Event),
+    ) -> Result<(), SolverError> {
+        if t_end.is_nan() || t.is_nan() {
+            return Err(SolverError::NonFinite { time: *t });
+        }
+        if t_end <= *t {
+            return Ok(());
+        }
+        let mut w = Work {
+            t: *t,
+            x: *x,
+            k1: [0.0; N],
+            k2: [0.0; N],
+            k3: [0.0; N],
+            k4: [0.0; N],
+            k5: [0.0; N],
+            k6: [0.0; N],
+            k7: [0.0; N],
+            y: [0.0; N],
+            x_new: [0.0; N],
+        };
+        let mut m = *modes;
+        self.count.allow(tol.max_evaluations);
+        let result = self.run(sys, tol, &mut w, &mut m, t_end, on_event);
+        *t = w.t;
+        *x = w.x;
+        *modes = m;
+        result
+    }
+
+    fn run<S: HybridSystem<N, M>>(
+        &mut self,
+        sys: &S,
+        tol: &Tolerances<N>,
+        w: &mut Work<N>,
+        modes: &mut u32,
+        t_end: f64,
+        on_event: &mut dyn FnMut(Event),
+    ) -> Result<(), SolverError> {
+        if !w.t.is_finite() || !t_end.is_finite() || !all_finite(&w.x) {
+            return Err(SolverError::NonFinite { time: w.t });
+        }
+        let hmax = if tol.max_step > 0.0 {
+            tol.max_step
+        } else {
+            f64::INFINITY
+        };
+        let hmin = 16.0 * f64::EPSILON * w.t.abs().max(t_end.abs());
+        let mask = mode_mask(M);
+
+        // FSAL derivative and switching functions at the start: reused only if this call
+        // starts where the last one ended (see `advance`), else evaluated.
+        let c = &mut self.fsal;
+        let reuse = c.valid
+            && c.t.to_bits() == w.t.to_bits()
+            && c.modes == *modes
+            && c.x
+                .iter()
+                .zip(&w.x)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        c.valid = false;
+        let mut g0 = [0.0; M];
+        if reuse {
+            w.k1 = c.k1;
+            g0 = c.g;
+        } else {
+            eval(sys, &mut self.count, w.t, &w.x, *modes, &mut w.k1)
+                .map_err(|f| fail_error(f, w.t))?;
+            sys.switching(w.t, &w.x, &mut g0);
+        }
+        // `w.k1` is the derivative at (w.t, w.x) under `modes` (false only after an event
+        // located exactly at t_end, where it is not recomputed).
+        let mut k1_current = true;
+
+        let mut h = if self.h > 0.0 && self.h.is_finite() {
+            self.h
+        } else {
+            initial_step(sys, &mut self.count, tol, w.t, &w.x, &w.k1, *modes, hmax)
+        };
+        // A proposal below the resolution of t would make no progress.
+        h = h.max(hmin).min(hmax);
+        self.h = h;
+
+        let mut rejected = false;
+        let mut n_events = 0usize;
+        let mut g1 = [0.0; M];
+        while w.t < t_end {
+            let remaining = t_end - w.t;
+            let last = remaining <= LAST_STEP_STRETCH * h;
+            let hs = if last { remaining } else { h };
+            let t_new = if last { t_end } else { w.t + hs };
+            let clipped = hs < h;
+
+            let err = match self.attempt(sys, tol, *modes, w, hs, t_new) {
+                Ok(err) if err <= 1.0 => err,
+                Ok(err) => {
+                    // Error test failed.
+                    self.count.stats.rejected += 1;
+                    rejected = true;
+                    h = hs / shrink_factor(err);
+                    if h < hmin {
+                        return Err(SolverError::StepSizeTooSmall { time: w.t });
+                    }
+                    continue;
+                }
+                Err(Fail::WorkLimit) => return Err(SolverError::WorkLimit { time: w.t }),
+                Err(f) => {
+                    self.count.stats.rejected += 1;
+                    rejected = true;
+                    h = FAIL_SHRINK * hs;
+                    if h < hmin {
+                        return Err(fail_error(f, w.t));
+                    }
+                    continue;
+                }
+            };
+
+            // Accepted: propose the next step.
+            self.count.stats.steps += 1;
+            let h_next = next_step(h, hs, err, clipped, rejected);
+            rejected = false;
+            h = h_next.max(hmin).min(hmax);
+            self.h = h;
+
+            sys.switching(t_new, &w.x_new, &mut g1);
+            let crossed = (modes_from_signs(&g1) ^ *modes) & mask;
+            if crossed == 0 {
+                w.t = t_new;
+                w.x = w.x_new;
+                w.k1 = w.k7;
+                g0 = g1;
+                k1_current = true;
+                continue;
+            }
+
+            // Event: locate the earliest crossing on the continuous extension.
+            let end = Point {
+                t: t_new,
+                x: w.x_new,
+                g: g1,
+            };
+            let dense = Dense::new(
+                w.t,
+                hs,
+                &w.x,
+                &w.x_new,
+                [&w.k1, &w.k3, &w.k4, &w.k5, &w.k6, &w.k7],
+            );
+            let ev = locate(sys, &dense, *modes, crossed, &g0, end);
+            let new_modes =
+                (resolve_modes(sys, &mut self.count, ev.t, &ev.x, &ev.g) & mask) | (*modes & !mask);
+            let mut changed = (new_modes ^ *modes) & mask;
+            while changed != 0 {
+                let i = changed.trailing_zeros() as usize;
+                changed &= changed - 1;
+                self.count.stats.events += 1;
+                on_event(Event {
+                    time: ev.t,
+                    index: i,
+                    rising: new_modes & (1 << i) != 0,
+                });
+            }
+            w.t = ev.t;
+            w.x = ev.x;
+            *modes = new_modes;
+            g0 = ev.g;
+            n_events += 1;
+            if n_events > MAX_EVENTS_PER_CALL {
+                return Err(SolverError::TooManyEvents { time: w.t });
+            }
+            k1_current = w.t < t_end;
+            if k1_current {
+                // New modes: the FSAL derivative is stale.
+                eval(sys, &mut self.count, w.t, &w.x, *modes, &mut w.k1)
+                    .map_err(|f| fail_error(f, w.t))?;
+                // ... and the right-hand side is a new smooth function, typically with a
+                // transient: restart the step size as at a start unless the proposal is
+                // smaller. One evaluation per event; measured on a 10 s benchmark with about
+                // one hundred events, the error of the 1 ms outputs at tolerance 1e-6 drops from
+                // 4.2e-5 to 9.9e-6 of their peak for 1 % more evaluations.
+                let h0 = initial_step(sys, &mut self.count, tol, w.t, &w.x, &w.k1, *modes, hmax);
+                if h0 < h {
+                    h = h0.max(hmin);
+                    self.h = h;
+                }
+            }
+        }
+        if k1_current {
+            let c = &mut self.fsal;
+            c.valid = true;
+            c.t = w.t;
+            c.x = w.x;
+            c.modes = *modes;
+            c.k1 = w.k1;
+            c.g = g0;
+        }
+        Ok(())
+    }
+
+    /// One trial step of size `h` from `(w.t, w.x)` with derivative `w.k1`, ending at
+    /// `t_new`. Fills `k2..k7` and `x_new`; returns the scaled RMS error estimate.
+    #[inline(always)]
+    fn attempt<S: HybridSystem<N, M>>(
+        &mut self,
+        sys: &S,
+        tol: &Tolerances<N>,
+        modes: u32,
+        w: &mut Work<N>,
+        h: f64,
+        t_new: f64,
+    ) -> Result<f64, Fail> {
+        let t = w.t;
+        let st = &mut self.count;
+        for i in 0..N {
+            w.y[i] = w.x[i] + h * (A21 * w.k1[i]);
+        }
+        eval(sys, st, t + C2 * h, &w.y, modes, &mut w.k2)?;
+        for i in 0..N {
+            w.y[i] = w.x[i] + h * (A31 * w.k1[i] + A32 * w.k2[i]);
+        }
+        eval(sys, st, t + C3 * h, &w.y, modes, &mut w.k3)?;
+        for i in 0..N {
+            w.y[i] = w.x[i] + h * (A41 * w.k1[i] + A42 * w.k2[i] + A43 * w.k3[i]);
+        }
+        eval(sys, st, t + C4 * h, &w.y, modes, &mut w.k4)?;
+        for i in 0..N {
+            w.y[i] = w.x[i] + h * (A51 * w.k1[i] + A52 * w.k2[i] + A53 * w.k3[i] + A54 * w.k4[i]);
+        }
+        eval(sys, st, t + C5 * h, &w.y, modes, &mut w.k5)?;
+        for i in 0..N {
+            w.y[i] = w.x[i]
+                + h * (A61 * w.k1[i]
+                    + A62 * w.k2[i]
+                    + A63 * w.k3[i]
+                    + A64 * w.k4[i]
+                    + A65 * w.k5[i]);
+        }
+        eval(sys, st, t_new, &w.y, modes, &mut w.k6)?;
+        for i in 0..N {
+            w.x_new[i] = w.x[i]
+                + h * (A71 * w.k1[i]
+                    + A73 * w.k3[i]
+                    + A74 * w.k4[i]
+                    + A75 * w.k5[i]
+                    + A76 * w.k6[i]);
+        }
+        if !all_finite(&w.x_new) {
+            return Err(Fail::NonFinite);
+        }
+        eval(sys, st, t_new, &w.x_new, modes, &mut w.k7)?;
+        let mut r = [0.0; N];
+        for i in 0..N {
+            let e = h
+                * (E1 * w.k1[i]
+                    + E3 * w.k3[i]
+                    + E4 * w.k4[i]
+                    + E5 * w.k5[i]
+                    + E6 * w.k6[i]
+                    + E7 * w.k7[i]);
+            let sk = (tol.absolute[i] + tol.relative * w.x[i].abs().max(w.x_new[i].abs()))
+                .max(f64::MIN_POSITIVE);
+            let q = e / sk;
+            r[i] = q * q;
+        }
+        // Four interleaved partial sums: vectorizes and shortens the dependency chain.
+        let mut acc = [0.0; 4];
+        for (j, &ri) in r.iter().enumerate() {
+            acc[j % 4] += ri;
+        }
+        let sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        let err = (sum / N as f64).sqrt();
+        if err.is_finite() {
+            Ok(err)
+        } else {
+            Err(Fail::NonFinite)
+        }
+    }
+}

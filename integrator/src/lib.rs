@@ -1,0 +1,139 @@
+//! Error-controlled integration of a hybrid ODE with located switching events.
+//!
+//! The model is `x' = f(t, x, modes)`, where `modes` is a bit set: bit `i` is set while the
+//! switching function `g_i(t, x)` is positive. Within a step the modes are held fixed, so the
+//! integrator only ever sees a smooth right-hand side; when a `g_i` changes sign inside a step,
+//! the step is cut at the root (located on the dense output), the modes are re-evaluated just
+//! past it and the integration restarts there. Discontinuities and kinks of the right-hand side
+//! therefore never sit inside an error-controlled step.
+//!
+//! The method is the explicit Dormand–Prince 5(4) pair (Hairer's DOPRI5 coefficients) with
+//! Shampine's 4th-order continuous extension: six evaluations per step, no Jacobian, no linear
+//! algebra, no heap allocation (fixed-size arrays only). It suits small systems with a cheap
+//! right-hand side that are at most moderately stiff (stability boundary |hλ| ≈ 3.3).
+//!
+//! One file per job:
+//! * `lib.rs`: the system trait ([`HybridSystem`]) and the types of requests and results;
+//! * `tableau.rs`: the coefficients of Dormand–Prince 5(4) and its dense-output weights;
+//! * `controller.rs`: the step-size controller (initial step, proposal, reduction);
+//! * `dense.rs`: the continuous extension of an accepted step;
+//! * `events.rs`: event location on the dense output and the modes at a (re)start;
+//! * `evaluation.rs`: counted, checked evaluations and the work limit of a call;
+//! * `dopri5.rs`: the method and its driver, [`Integrator`].
+//!
+//! # Determinism
+//! The only state carried from one [`Integrator::advance`] call to the next that influences
+//! the result is the proposed step size (statistics never do). The future of an integration
+//! depends only on (system, tolerances, t, x, modes, proposed step), bit for bit.
+//!
+//! A call that starts where the previous one ended (same `t`, `x` and `modes`, bitwise) reuses
+//! the derivative and switching functions the integrator evaluated there (FSAL), which gives
+//! the very same bits as evaluating them again, provided the system is the same there. A
+//! caller that changes the system between calls (an input or a parameter that moves the
+//! right-hand side at that point) calls [`Integrator::invalidate`] first. The cache is no part
+//! of a saved state: a restored integrator simply evaluates once more.
+
+mod controller;
+mod dense;
+mod dopri5;
+mod evaluation;
+mod events;
+mod tableau;
+#[cfg(test)]
+mod tests;
+
+pub use dopri5::Integrator;
+pub use events::MAX_EVENTS_PER_CALL;
+
+/// The right-hand side left its domain (for example a volume at or below zero).
+/// The integrator answers by shrinking the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OutOfDomain;
+
+/// A hybrid ODE with `N` states and `M` switching functions (`M <= 32`).
+pub trait HybridSystem<const N: usize, const M: usize> {
+    /// Derivative at `(t, x)` with the discrete `modes` held fixed.
+    fn derivative(
+        &self,
+        t: f64,
+        x: &[f64; N],
+        modes: u32,
+        dx: &mut [f64; N],
+    ) -> Result<(), OutOfDomain>;
+
+    /// Switching functions; they must be continuous in `(t, x)` (independent of the modes).
+    fn switching(&self, t: f64, x: &[f64; N], g: &mut [f64; M]);
+}
+
+/// What the integrator is asked for, and the work it may spend on it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances<const N: usize> {
+    pub relative: f64,
+    /// Per-component absolute tolerance.
+    pub absolute: [f64; N],
+    /// Longest allowed step (events closer together than this may be missed).
+    pub max_step: f64,
+    /// Work limit of one [`Integrator::advance`] call, in right-hand-side evaluations
+    /// (`u64::MAX`: none). An explicit method needs steps of the fastest time constant, so a
+    /// long interval of a stiff system can take arbitrarily long; past the limit the call
+    /// stops at its last accepted point with [`SolverError::WorkLimit`].
+    pub max_evaluations: u64,
+}
+
+impl<const N: usize> Tolerances<N> {
+    /// `relative` and `absolute`, with no limit on the step size or the work.
+    pub fn new(relative: f64, absolute: [f64; N]) -> Self {
+        Tolerances {
+            relative,
+            absolute,
+            max_step: f64::INFINITY,
+            max_evaluations: u64::MAX,
+        }
+    }
+}
+
+/// A located switching event, reported as it is crossed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    pub time: f64,
+    pub index: usize,
+    /// The new value of the mode bit (`g_index > 0` after the event).
+    pub rising: bool,
+}
+
+/// Why an integration stopped early. The integrator leaves `t`, `x` and `modes` at the last
+/// accepted point, so the caller keeps a consistent last good state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SolverError {
+    /// The step size fell below the resolution of `t` (an unrecoverable singularity).
+    StepSizeTooSmall { time: f64 },
+    /// The right-hand side stayed out of its domain however small the step.
+    OutOfDomain { time: f64 },
+    /// More events than `MAX_EVENTS_PER_CALL` in one call: a chattering switching surface.
+    TooManyEvents { time: f64 },
+    /// A derivative or the state became NaN or infinite.
+    NonFinite { time: f64 },
+    /// The call spent its `Tolerances::max_evaluations`.
+    WorkLimit { time: f64 },
+}
+
+/// Counters, for benchmarks and diagnostics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Statistics {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected trial steps (failed error test, or the right-hand side out of its domain).
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub evaluations: u64,
+    /// Mode changes at located events.
+    pub events: u64,
+}
+
+/// Modes implied by the signs of the switching functions: bit `i` set where `g[i] > 0`.
+pub fn modes_from_signs<const M: usize>(g: &[f64; M]) -> u32 {
+    g.iter().enumerate().fold(
+        0,
+        |bits, (i, &gi)| if gi > 0.0 { bits | (1 << i) } else { bits },
+    )
+}
