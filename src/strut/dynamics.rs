@@ -33,7 +33,7 @@
 //!   extension, so no error-controlled step ever straddles one.
 
 use super::params::Params;
-use super::physics::{Strut, StrutForces};
+use super::physics::{modes, Strut, StrutForces};
 use crate::solver::{HybridSystem, OutOfDomain};
 
 /// Number of states.
@@ -59,23 +59,11 @@ pub const W_R: usize = 8;
 /// Work done by the airframe on the strut, W_A (attachment mode; 0 standalone).
 pub const W_A: usize = 9;
 
-/// Number of switching functions / mode bits.
-pub const N_EVENTS: usize = 5;
-/// Tyre contact, g = δ.
-pub const CONTACT: usize = 0;
-/// Secondary gas stage, g = s − s_b.
-pub const STAGE2: usize = 1;
-/// Top-out stop, g = −s.
-pub const TOP_OUT: usize = 2;
-/// Bottoming stop, g = s − s_max.
-pub const BOTTOMING: usize = 3;
-/// Merritt turbulent regime, g = u − u*.
-pub const TURBULENT: usize = 4;
-
-/// The mode bit of switching function `index`.
-pub const fn mode_bit(index: usize) -> u32 {
-    1 << index
-}
+/// Number of switching functions / mode bits: one per regime of the force laws.
+pub const N_EVENTS: usize = modes::COUNT;
+/// The mode bits (indices of the switching functions): CONTACT (g = δ), STAGE2 (g = s − s_b),
+/// TOP_OUT (g = −s), BOTTOMING (g = s − s_max), TURBULENT (g = u − u*).
+pub use super::physics::modes::{mode_bit, BOTTOMING, CONTACT, STAGE2, TOP_OUT, TURBULENT};
 
 /// The inputs of the FMU (MODEL.md §12).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

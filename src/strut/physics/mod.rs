@@ -2,19 +2,20 @@
 //!
 //! [`Strut::forces`] is the hot path of the FMU: one `ln` and one `exp` (gas), one `tanh`
 //! (friction), one `sqrt` in the turbulent orifice regime, no allocation. The discrete modes (gas stage,
-//! stops, Merritt regime) are passed in and held; the continuous switching functions that
-//! move them live in [`super::dynamics`].
+//! stops, Merritt regime; [`modes`]) are passed in and held; the continuous switching functions
+//! that move them belong to the equations of motion, which use this module (never the reverse).
 
 pub mod friction;
 pub mod gas;
+pub mod modes;
 pub mod orifice;
 pub mod solve;
 pub mod stops;
 pub mod tire;
 
-use super::dynamics::{BOTTOMING, STAGE2, TOP_OUT, TURBULENT};
 use super::params::{Coupling, Params};
 use crate::solver::OutOfDomain;
+use modes::{mode_bit, BOTTOMING, STAGE2, TOP_OUT, TURBULENT};
 
 pub use friction::Friction;
 pub use gas::{Gas, SINGLE_STAGE_BREAKOVER};
@@ -221,15 +222,15 @@ impl Strut {
     /// count N_c/N_e from the sign of `sdot`. `OutOfDomain` if the held law's gas volume is ≤ 0.
     #[inline]
     pub fn forces(&self, s: f64, sdot: f64, modes: u32) -> Result<StrutForces, OutOfDomain> {
-        let (pressure, _) = self.gas.state(s, modes & (1 << STAGE2) != 0)?;
+        let (pressure, _) = self.gas.state(s, modes & mode_bit(STAGE2) != 0)?;
         let gas = self.gas.force_from_pressure(pressure);
-        let hydraulic = self.orifice.force(sdot, modes & (1 << TURBULENT) != 0);
+        let hydraulic = self.orifice.force(sdot, modes & mode_bit(TURBULENT) != 0);
         let friction = self.friction.force(sdot);
         let mut stop = 0.0;
-        if modes & (1 << TOP_OUT) != 0 {
+        if modes & mode_bit(TOP_OUT) != 0 {
             stop += self.stops.top_out(s, sdot);
         }
-        if modes & (1 << BOTTOMING) != 0 {
+        if modes & mode_bit(BOTTOMING) != 0 {
             stop += self.stops.bottoming(s, sdot);
         }
         Ok(StrutForces {
