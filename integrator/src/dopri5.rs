@@ -62,6 +62,7 @@ struct Work<const N: usize> {
     x_new: [f64; N],
 }
 
+#[inline]
 fn fail_error(f: Fail, time: f64) -> SolverError {
     match f {
         Fail::Domain => SolverError::OutOfDomain { time },

@@ -22,19 +22,16 @@ pub(crate) struct Counter {
 
 impl Counter {
     /// Fresh statistics and no limit.
-    pub const fn unlimited() -> Counter {
+    #[inline]
+    pub fn unlimited() -> Counter {
         Counter {
-            stats: Statistics {
-                steps: 0,
-                rejected: 0,
-                evaluations: 0,
-                events: 0,
-            },
+            stats: Statistics::default(),
             limit: u64::MAX,
         }
     }
 
     /// Allows `budget` more evaluations from now on.
+    #[inline]
     pub fn allow(&mut self, budget: u64) {
         self.limit = self.stats.evaluations.saturating_add(budget);
     }

@@ -24,6 +24,7 @@ const ROOT_REL: f64 = 1e-14;
 const MAX_ROOT_ITERATIONS: usize = 200;
 
 /// Bits `0..M`.
+#[inline]
 pub(crate) const fn mode_mask(m: usize) -> u32 {
     if m >= 32 {
         u32::MAX

@@ -405,14 +405,14 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
         // at this time must be those the last step ended with (set_real watches the tunable
         // lift fraction; the other parameters cannot change while this integrator lives, a
         // new one is made at initialization, reset and restore).
-        let start = inputs_to(&self.track(self.inputs).at(self.time));
+        let sys = self.system(&strut, self.inputs);
+        let start = inputs_to(&sys.inputs.at(self.time));
         if start.map(f64::to_bits) != self.held.map(f64::to_bits) {
             self.integrator.invalidate();
         }
         if let Err(reason) = self.book_input_jump(&strut) {
             return StepOutcome::Discard(reason);
         }
-        let sys = self.system(&strut, self.inputs);
         let tolerances = Tolerances {
             relative: self.tolerance * LOCAL_ERROR_FRACTION,
             absolute: sys.absolute_tolerances(self.tolerance * LOCAL_ERROR_FRACTION),
