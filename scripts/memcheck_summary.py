@@ -18,7 +18,7 @@ import xml.etree.ElementTree as ET
 from collections import Counter
 
 OURS_OBJ = ("OleoStrut.so", "liboleostrut.so")
-OURS_DIRS = ("/fmi2-export/", "/src/strut/", "/src/solver/")
+OURS_DIRS = ("/fmi2-export/", "/src/strut/", "/integrator/src/")
 
 
 def frames(error):
