@@ -47,6 +47,8 @@ pub struct Var {
 #[derive(Debug)]
 pub struct ModelDescription {
     pub guid: String,
+    /// DefaultExperiment's tolerance, if declared.
+    pub default_tolerance: Option<f64>,
     pub vars: HashMap<String, Var>,
     /// Variable names in document order.
     pub names: Vec<String>,
@@ -69,6 +71,10 @@ impl ModelDescription {
             .expect("fmiModelDescription")..];
         let root_tag = &root[..root.find('>').expect("root tag end")];
         let guid = attribute(root_tag, "guid").expect("guid attribute");
+        let default_tolerance = root.find("<DefaultExperiment").and_then(|i| {
+            let tag = &root[i..i + root[i..].find('>').unwrap_or(0)];
+            attribute(tag, "tolerance").and_then(|t| t.parse().ok())
+        });
         let mut vars = HashMap::new();
         let mut names = Vec::new();
         let mut rest = root;
@@ -106,6 +112,7 @@ impl ModelDescription {
         assert!(!vars.is_empty(), "no ScalarVariable in {source}");
         ModelDescription {
             guid,
+            default_tolerance,
             vars,
             names,
             source,
@@ -689,4 +696,120 @@ pub fn trapezoid(t: &[f64], y: &[f64]) -> f64 {
         .zip(y.windows(2))
         .map(|(t, y)| 0.5 * (t[1] - t[0]) * (y[0] + y[1]))
         .sum()
+}
+
+// ---------------------------------------------------------------------------------------------
+// Recorded runs.
+
+/// The outputs a [`Sample`] holds, in this order.
+pub const SAMPLED: [&str; 12] = [
+    "upper.position",
+    "upper.velocity",
+    "lower.position",
+    "lower.velocity",
+    "strut.stroke",
+    "strut.stroke_rate",
+    "tire.deflection",
+    "strut.force",
+    "strut.hydraulic_force",
+    "strut.friction_force",
+    "strut.stop_force",
+    "tire.force",
+];
+
+/// The outputs at one instant, with the inputs the FMU holds then (as the master knows them).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Sample {
+    pub t: f64,
+    pub y_u: f64,
+    pub v_u: f64,
+    pub y_l: f64,
+    pub v_l: f64,
+    pub s: f64,
+    pub sdot: f64,
+    pub delta: f64,
+    pub f_s: f64,
+    pub f_h: f64,
+    pub f_f: f64,
+    pub f_stop: f64,
+    pub f_t: f64,
+    /// Road rate ż_r held by the FMU.
+    pub road_rate: f64,
+    /// Attachment velocity v_A the FMU uses at this instant (attachment mode).
+    pub v_a: f64,
+}
+
+impl Sample {
+    pub fn read(f: &Fmu, road_rate: f64, v_a: f64) -> Sample {
+        let v = f.get_many(&SAMPLED);
+        Sample {
+            t: f.t,
+            y_u: v[0],
+            v_u: v[1],
+            y_l: v[2],
+            v_l: v[3],
+            s: v[4],
+            sdot: v[5],
+            delta: v[6],
+            f_s: v[7],
+            f_h: v[8],
+            f_f: v[9],
+            f_stop: v[10],
+            f_t: v[11],
+            road_rate,
+            v_a,
+        }
+    }
+}
+
+/// A master-side drive of the attachment inputs: (y_A, v_A, a_A) at t.
+pub type Drive<'a> = &'a dyn Fn(f64) -> (f64, f64, f64);
+
+/// How the master hands the attachment drive to the FMU at each communication point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Inputs {
+    /// attachment.position and attachment.velocity set; the FMU extrapolates the position with
+    /// the velocity over the step (§6.2).
+    Held,
+    /// The same plus fmi2SetRealInputDerivatives of attachment.velocity (= a_A), so that the
+    /// velocity is linear and the position quadratic over the step.
+    Derivatives,
+}
+
+/// One communication step: the outputs just after the master set its inputs at its start, just
+/// before it sets the next ones at its end, and the position jump e = y_A(t_k+1) − (the FMU's
+/// extrapolation to t_k+1) the next set applies (0 without a drive).
+#[derive(Debug, Clone, Copy)]
+pub struct Step {
+    pub start: Sample,
+    pub end: Sample,
+    /// Acceleration of the attachment over the step as the FMU sees it (0 for held inputs).
+    pub a_a: f64,
+}
+
+/// Runs `f` from its current time to `t_end` in steps of `h`, driving the attachment inputs with
+/// `drive` (if any) at every communication point.
+pub fn record(f: &mut Fmu, h: f64, t_end: f64, drive: Option<(Drive, Inputs)>) -> Vec<Step> {
+    let n = ((t_end - f.t) / h).round() as usize;
+    let mut steps = Vec::with_capacity(n);
+    for _ in 0..n {
+        let (v_a, a_a) = match drive {
+            Some((d, mode)) => {
+                let (y, v, a) = d(f.t);
+                f.set_many(&["attachment.position", "attachment.velocity"], &[y, v]);
+                if mode == Inputs::Derivatives {
+                    f.set_derivative("attachment.velocity", a);
+                    (v, a)
+                } else {
+                    (v, 0.0)
+                }
+            }
+            None => (0.0, 0.0),
+        };
+        let start = Sample::read(f, 0.0, v_a);
+        f.step(h);
+        let end = Sample::read(f, 0.0, v_a + a_a * h);
+        steps.push(Step { start, end, a_a });
+    }
+    steps
 }
