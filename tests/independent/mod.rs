@@ -216,6 +216,11 @@ pub fn vr(name: &str) -> u32 {
 pub fn assert_close(what: &str, got: f64, want: f64, abs: f64, rel: f64) {
     let bound = abs + rel * want.abs();
     let diff = (got - want).abs();
+    if std::env::var_os("INDEPENDENT_VERBOSE").is_some() {
+        eprintln!(
+            "{what}: got {got:.12e}, expected {want:.12e}, |diff| {diff:.3e}, bound {bound:.3e}"
+        );
+    }
     assert!(
         diff <= bound,
         "{what}: got {got:.12e}, expected {want:.12e}: |difference| {diff:.3e} > bound {bound:.3e} \
