@@ -16,16 +16,14 @@ use Value::{I, R};
 
 const TOL: f64 = 1e-9;
 
-fn attachment_static(extra: &[(&str, Value)]) -> (Vec<(&'static str, Value)>, Spec, f64) {
-    let mut all: Vec<(&'static str, Value)> = vec![
+fn attachment_static<'a>(extra: &[(&'a str, Value)]) -> (Vec<(&'a str, Value)>, Spec, f64) {
+    let mut all: Vec<(&'a str, Value)> = vec![
         ("coupling", I(ATTACHMENT)),
         ("initial.condition", I(STATIC)),
         // No effect in attachment mode (§6.2); zero so that Spec's static stroke is §8.1's.
         ("lift_fraction", R(0.0)),
     ];
-    for &(n, v) in extra {
-        all.push((Box::leak(n.to_string().into_boxed_str()), v));
-    }
+    all.extend(extra.iter().copied());
     let spec = Spec::with(&all);
     // y_U,s of §8.1: y_L = −δ_s, y_U = y_L − s_s.
     let y_s = -(spec.m_u + spec.m_l) * spec.g / spec.k_t - spec.static_stroke();

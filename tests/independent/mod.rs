@@ -7,6 +7,14 @@
 //! written here again, from the specification (docs/oleostrut.md), not taken from `src/`. So a
 //! physics error applied consistently inside the model (which keeps its own energy bookkeeping
 //! closed) still shows up here.
+//!
+//! Planted one-line bugs each of these files was run against (each fails at least one test):
+//! the polytropic exponent ignored by the strut (parameter_effects, events_log,
+//! energy_independent); the tolerance of fmi2SetupExperiment ignored (tolerance, events_log);
+//! the attachment position held instead of extrapolated with its velocity (attachment_drive,
+//! energy_independent); the friction's sign flipped (parameter_effects, energy_independent,
+//! attachment_drive); the turbulent discharge coefficient 52 % high (parameter_effects,
+//! energy_independent, attachment_drive).
 
 #![allow(dead_code)]
 
@@ -141,14 +149,26 @@ fn find(hay: &[u8], needle: &[u8], from: usize) -> Option<usize> {
         .map(|i| i + from)
 }
 
-/// The XML embedded in the library (a link section, or a string constant), if any.
+/// The XML embedded in the library (a link section, or a string constant), if any: the first
+/// `<fmiModelDescription …>…</fmiModelDescription>` that has a GUID and variables (a format
+/// string of an XML writer linked into the library would have neither).
 fn embedded_xml(lib: &[u8]) -> Option<String> {
-    let root = find(lib, b"<fmiModelDescription", 0)?;
-    let start = find(lib, b"<?xml", root.saturating_sub(200))
-        .filter(|&s| s < root)
-        .unwrap_or(root);
-    let end = find(lib, b"</fmiModelDescription>", root)? + b"</fmiModelDescription>".len();
-    String::from_utf8(lib[start..end].to_vec()).ok()
+    let mut from = 0;
+    while let Some(root) = find(lib, b"<fmiModelDescription", from) {
+        from = root + 1;
+        let Some(end) = find(lib, b"</fmiModelDescription>", root) else {
+            break;
+        };
+        let end = end + b"</fmiModelDescription>".len();
+        let Ok(xml) = std::str::from_utf8(&lib[root..end]) else {
+            continue;
+        };
+        let head = &xml[..xml.find('>').unwrap_or(0)];
+        if attribute(head, "guid").is_some() && xml.contains("<ScalarVariable ") {
+            return Some(xml.to_string());
+        }
+    }
+    None
 }
 
 /// The model description of the library under test: `OLEOSTRUT_MODEL_DESCRIPTION` if set;
