@@ -134,70 +134,62 @@ fn check_landing(settings: &[(&str, Value)]) {
         // Rate of the switching quantity from the bracket (central difference over 2 µs).
         let rate = |g: fn(&State) -> f64| (g(after) - g(before)) / (2.0 * BRACKET);
         let label = format!("{what}: {kind:?} logged at t = {t_e:.9} s");
-        match kind {
-            Kind::BreakOver | Kind::StageCloses => {
-                let bound = rate(|x| x.s).abs() * 1e-9 + 1e-9;
-                assert_close(
-                    &format!("{label}: stroke = s_b (§4.2)"),
-                    at.s,
-                    spec.breakover(),
-                    bound,
-                    0.0,
-                );
-                let opens = kind == Kind::BreakOver;
-                assert!(
-                    before.secondary != opens && after.secondary == opens,
-                    "{label}: gas.secondary_active {} → {}",
-                    before.secondary,
-                    after.secondary
-                );
-            }
-            Kind::Touchdown | Kind::LiftOff => {
-                let bound = rate(|x| x.delta).abs() * 1e-9 + 1e-9;
-                assert_close(
-                    &format!("{label}: tire.deflection = 0 (§5.5)"),
-                    at.delta,
-                    0.0,
-                    bound,
-                    0.0,
-                );
-                let lands = kind == Kind::Touchdown;
-                assert!(
-                    before.contact != lands && after.contact == lands,
-                    "{label}: tire.in_contact {} → {}",
-                    before.contact,
-                    after.contact
-                );
-            }
-            Kind::TopOutReached | Kind::TopOutLeft => {
-                let bound = rate(|x| x.s).abs() * 1e-9 + 1e-9;
-                assert_close(
-                    &format!("{label}: stroke = 0 (§5.3)"),
-                    at.s,
-                    0.0,
-                    bound,
-                    0.0,
-                );
-                let reaches = kind == Kind::TopOutReached;
-                assert!(
-                    (before.s < 0.0) != reaches && (after.s < 0.0) == reaches,
-                    "{label}: stroke {} → {}",
-                    before.s,
-                    after.s
-                );
-            }
-            Kind::Turbulent | Kind::Laminar => {
-                let compression = at.sdot > 0.0;
-                let switch = spec.regime_switch_rate(compression);
-                let bound = rate(|x| x.sdot).abs() * 1e-9 + 1e-7;
-                assert_close(
-                    &format!("{label}: |stroke rate| = Merritt switch rate (§5.1)"),
-                    at.sdot.abs(),
-                    switch,
-                    bound,
-                    0.0,
-                );
-            }
+        // The switching quantity, the value it must have at the event, the floor of its bound,
+        // and the Boolean state that flips there (with its value after the event).
+        let (quantity, target, floor, what_vanishes, flip): (
+            fn(&State) -> f64,
+            f64,
+            f64,
+            &str,
+            Option<(fn(&State) -> bool, bool, &str)>,
+        ) = match kind {
+            Kind::BreakOver | Kind::StageCloses => (
+                |x| x.s,
+                spec.breakover(),
+                1e-9,
+                "stroke = s_b (§4.2)",
+                Some((
+                    |x| x.secondary,
+                    kind == Kind::BreakOver,
+                    "gas.secondary_active",
+                )),
+            ),
+            Kind::Touchdown | Kind::LiftOff => (
+                |x| x.delta,
+                0.0,
+                1e-9,
+                "tire.deflection = 0 (§5.5)",
+                Some((|x| x.contact, kind == Kind::Touchdown, "tire.in_contact")),
+            ),
+            Kind::TopOutReached | Kind::TopOutLeft => (
+                |x| x.s,
+                0.0,
+                1e-9,
+                "stroke = 0 (§5.3)",
+                Some((|x| x.s < 0.0, kind == Kind::TopOutReached, "stroke < 0")),
+            ),
+            Kind::Turbulent | Kind::Laminar => (
+                |x| x.sdot.abs(),
+                spec.regime_switch_rate(at.sdot > 0.0),
+                1e-7,
+                "|stroke rate| = Merritt switch rate (§5.1)",
+                None,
+            ),
+        };
+        assert_close(
+            &format!("{label}: {what_vanishes}"),
+            quantity(at),
+            target,
+            rate(quantity).abs() * 1e-9 + floor,
+            0.0,
+        );
+        if let Some((state, after_value, name)) = flip {
+            assert!(
+                state(before) != after_value && state(after) == after_value,
+                "{label}: {name} {} → {} (expected → {after_value})",
+                state(before),
+                state(after)
+            );
         }
         // The wheel's velocity is continuous through every event (no impulse in the model).
         assert_close(
