@@ -123,6 +123,11 @@ fn states_at(settings: &[(&str, Value)], events: &[(f64, Kind)]) -> Vec<[State; 
     out
 }
 
+/// A switching quantity of the state.
+type Quantity = fn(&State) -> f64;
+/// The Boolean state an event flips, its value after the event, its name.
+type Flip = Option<(fn(&State) -> bool, bool, &'static str)>;
+
 fn check_landing(settings: &[(&str, Value)]) {
     let spec = Spec::with(settings);
     let what = format!("{settings:?}");
@@ -136,46 +141,41 @@ fn check_landing(settings: &[(&str, Value)]) {
         let label = format!("{what}: {kind:?} logged at t = {t_e:.9} s");
         // The switching quantity, the value it must have at the event, the floor of its bound,
         // and the Boolean state that flips there (with its value after the event).
-        let (quantity, target, floor, what_vanishes, flip): (
-            fn(&State) -> f64,
-            f64,
-            f64,
-            &str,
-            Option<(fn(&State) -> bool, bool, &str)>,
-        ) = match kind {
-            Kind::BreakOver | Kind::StageCloses => (
-                |x| x.s,
-                spec.breakover(),
-                1e-9,
-                "stroke = s_b (§4.2)",
-                Some((
-                    |x| x.secondary,
-                    kind == Kind::BreakOver,
-                    "gas.secondary_active",
-                )),
-            ),
-            Kind::Touchdown | Kind::LiftOff => (
-                |x| x.delta,
-                0.0,
-                1e-9,
-                "tire.deflection = 0 (§5.5)",
-                Some((|x| x.contact, kind == Kind::Touchdown, "tire.in_contact")),
-            ),
-            Kind::TopOutReached | Kind::TopOutLeft => (
-                |x| x.s,
-                0.0,
-                1e-9,
-                "stroke = 0 (§5.3)",
-                Some((|x| x.s < 0.0, kind == Kind::TopOutReached, "stroke < 0")),
-            ),
-            Kind::Turbulent | Kind::Laminar => (
-                |x| x.sdot.abs(),
-                spec.regime_switch_rate(at.sdot > 0.0),
-                1e-7,
-                "|stroke rate| = Merritt switch rate (§5.1)",
-                None,
-            ),
-        };
+        let (quantity, target, floor, what_vanishes, flip): (Quantity, f64, f64, &str, Flip) =
+            match kind {
+                Kind::BreakOver | Kind::StageCloses => (
+                    |x| x.s,
+                    spec.breakover(),
+                    1e-9,
+                    "stroke = s_b (§4.2)",
+                    Some((
+                        |x| x.secondary,
+                        kind == Kind::BreakOver,
+                        "gas.secondary_active",
+                    )),
+                ),
+                Kind::Touchdown | Kind::LiftOff => (
+                    |x| x.delta,
+                    0.0,
+                    1e-9,
+                    "tire.deflection = 0 (§5.5)",
+                    Some((|x| x.contact, kind == Kind::Touchdown, "tire.in_contact")),
+                ),
+                Kind::TopOutReached | Kind::TopOutLeft => (
+                    |x| x.s,
+                    0.0,
+                    1e-9,
+                    "stroke = 0 (§5.3)",
+                    Some((|x| x.s < 0.0, kind == Kind::TopOutReached, "stroke < 0")),
+                ),
+                Kind::Turbulent | Kind::Laminar => (
+                    |x| x.sdot.abs(),
+                    spec.regime_switch_rate(at.sdot > 0.0),
+                    1e-7,
+                    "|stroke rate| = Merritt switch rate (§5.1)",
+                    None,
+                ),
+            };
         assert_close(
             &format!("{label}: {what_vanishes}"),
             quantity(at),
