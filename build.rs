@@ -1,18 +1,22 @@
-//! Generates `modelDescription.xml` and its GUID from the variable table in `src/strut/variables.rs`, the
-//! one source of truth for the FMI interface. The table is checked (unique names and value
-//! references, units, bounds, dependencies), so an inconsistent table fails the build.
-
-#[path = "src/strut/variables.rs"]
-#[allow(dead_code, clippy::too_many_arguments)]
-mod variables;
+//! Generates `modelDescription.xml` and its GUID from the variable table (crate
+//! `oleostrut-table`, a build-dependency), the one source of truth for the FMI interface: the
+//! standard table, or with the `integer-enums` feature its Integer-enumeration variant
+//! (OleoStrutI). The table is checked (unique names and value references, units, bounds,
+//! dependencies), so an inconsistent table fails the build.
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
-    println!("cargo:rerun-if-changed=src/strut/variables.rs");
-    println!("cargo:rerun-if-changed=modelDescription/src");
-    model_description::xml::write_build_outputs(
-        &variables::MODEL_INFO,
-        variables::VARIABLES,
-        "src/strut/variables.rs",
-    );
+    if std::env::var_os("CARGO_FEATURE_INTEGER_ENUMS").is_some() {
+        model_description::xml::write_build_outputs(
+            &oleostrut_table::integer::MODEL_INFO,
+            oleostrut_table::integer::VARIABLES,
+            "tables/oleostrut/src/integer.rs",
+        );
+    } else {
+        model_description::xml::write_build_outputs(
+            &oleostrut_table::MODEL_INFO,
+            oleostrut_table::VARIABLES,
+            "tables/oleostrut/src/lib.rs",
+        );
+    }
 }

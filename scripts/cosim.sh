@@ -29,13 +29,13 @@ fi
 
 say "cargo build --release -p oleostrut -p airframe -p oleostrut-fmu"
 cargo build --release -q -p oleostrut -p airframe -p oleostrut-fmu
-# A workspace and target folder of its own: there `oleostrut` is built without its exports.
-say "cargo build --release (cosim/ecos-strut: OleoStrutI)"
-cargo build --release -q --manifest-path cosim/ecos-strut/Cargo.toml --target-dir "$ROOT/target/ecos"
+# The feature changes the model description, so OleoStrutI gets a target folder of its own.
+say "cargo build --release -p oleostrut --features integer-enums (OleoStrutI)"
+cargo build --release -q -p oleostrut --features integer-enums --target-dir "$ROOT/target/ecos"
 bash scripts/build-fmu.sh >/dev/null # OleoStrut.fmu, with the portable binary it ships with
 ./target/release/package-fmu --model airframe >/dev/null
 ./target/release/package-fmu --model oleostrut-integer \
-    --library "$ROOT/target/ecos/release/liboleostrut_ecos.so" >/dev/null
+    --library "$ROOT/target/ecos/release/liboleostrut.so" >/dev/null
 say "writing and validating the SSP packages (target/ssp)"
 "$VENV/bin/python" ssp/build_ssp.py
 

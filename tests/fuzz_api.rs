@@ -1,22 +1,22 @@
 //! Seeded random call sequences through the built library's C API (the short, deterministic
 //! fuzz run of the test command; `fuzz/` has the coverage-guided libFuzzer run of the same
-//! driver). The oracle and what it checks are described in `tests/fuzz_driver/mod.rs`.
+//! driver). The oracle and what it checks are described in `tests/fuzz_driver/src/lib.rs`.
 //!
 //! `FUZZ_API_RUNS` (default 600) sets the number of sequences and `FUZZ_API_SEED` the seed.
 //! A failure prints the seed, the run and the last calls; `FUZZ_API_ONLY=<run>` replays one run.
-
-mod fuzz_driver;
 
 use std::sync::OnceLock;
 use std::time::Instant;
 
 use fmi2_test_support::{load, Fmi2Binding};
-use fuzz_driver::{random_bytes, Config, Driver, Functions, Stats};
+use oleostrut_fuzz_driver::{random_bytes, Config, Driver, Functions, Stats};
 
 fn functions() -> &'static Functions {
     static LIB: OnceLock<Fmi2Binding> = OnceLock::new();
     static FUNCTIONS: OnceLock<Functions> = OnceLock::new();
-    FUNCTIONS.get_or_init(|| Functions::from_binding(LIB.get_or_init(|| load("oleostrut"))))
+    FUNCTIONS.get_or_init(|| {
+        Functions::from_binding(LIB.get_or_init(|| load("oleostrut")), oleostrut::GUID)
+    })
 }
 
 fn env_u64(name: &str, default: u64) -> u64 {

@@ -525,7 +525,8 @@ pub unsafe fn set_boolean<M: FmuModel + Clone>(
     })
 }
 
-/// The model has no String variables: any value reference is unknown.
+/// A variable table has no String kind ([`model_description::Kind`]), so every value reference
+/// is refused.
 ///
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
@@ -535,16 +536,22 @@ pub unsafe fn get_string<M: FmuModel + Clone>(
     n: usize,
     values: *mut fmi2String,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2GetString", phase::GET_VALUES, |inst| {
+    call::<M>(c, "fmi2GetString", phase::GET_VALUES, |_| {
         let refs = slice(vr, n, "vr")?;
         slice_mut(values, n, "value")?;
         match refs.first() {
-            Some(&r) => inst.variable(r, BaseType::String).map(|_| OK),
+            Some(&r) => Err(no_string_variable(r)),
             None => Ok(OK),
         }
     })
 }
 
+fn no_string_variable(vr: fmi2ValueReference) -> String {
+    format!("no String variable with value reference {vr}")
+}
+
+/// As [`get_string`].
+///
 /// # Safety
 /// Pointer arguments as in the FMI 2.0 standard.
 pub unsafe fn set_string<M: FmuModel + Clone>(
@@ -553,11 +560,11 @@ pub unsafe fn set_string<M: FmuModel + Clone>(
     n: usize,
     values: *const fmi2String,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2SetString", phase::SET_VALUES, |inst| {
+    call::<M>(c, "fmi2SetString", phase::SET_VALUES, |_| {
         let refs = slice(vr, n, "vr")?;
         slice(values, n, "value")?;
         match refs.first() {
-            Some(&r) => inst.variable(r, BaseType::String).map(|_| OK),
+            Some(&r) => Err(no_string_variable(r)),
             None => Ok(OK),
         }
     })
@@ -569,9 +576,9 @@ fn snapshot_of<M: FmuModel + Clone>(inst: &Instance<M>) -> Vec<u8> {
 
 /// # Safety
 /// `handle` must be null or a pointer made by this layer.
-unsafe fn handle_ref<'a>(handle: fmi2FMUstate) -> Result<&'a mut StateHandle, String> {
+unsafe fn handle_ref<'a, M: FmuModel>(handle: fmi2FMUstate) -> Result<&'a mut StateHandle, String> {
     match (handle as *mut StateHandle).as_mut() {
-        Some(h) if h.is_valid() => Ok(h),
+        Some(h) if h.is_valid(M::GUID) => Ok(h),
         Some(_) => Err("FMUstate is not a state of this FMU (or was freed)".into()),
         None => Err("FMUstate must not be NULL".into()),
     }
@@ -587,9 +594,9 @@ pub unsafe fn get_fmu_state<M: FmuModel + Clone>(
         let slot = state.as_mut().ok_or("FMUstate pointer must not be NULL")?;
         let bytes = snapshot_of(inst);
         if slot.is_null() {
-            *slot = Box::into_raw(StateHandle::new(bytes)) as fmi2FMUstate;
+            *slot = Box::into_raw(StateHandle::new(M::GUID, bytes)) as fmi2FMUstate;
         } else {
-            handle_ref(*slot)?.bytes = bytes; // the standard lets the FMU reuse a given state
+            handle_ref::<M>(*slot)?.bytes = bytes; // the standard lets the FMU reuse a given state
         }
         Ok(OK)
     })
@@ -608,7 +615,7 @@ pub unsafe fn set_fmu_state<M: FmuModel + Clone>(
     state: fmi2FMUstate,
 ) -> fmi2Status {
     call::<M>(c, "fmi2SetFMUstate", phase::FMU_STATE, |inst| {
-        let (phase, model) = restore::<M>(&handle_ref(state)?.bytes)?;
+        let (phase, model) = restore::<M>(&handle_ref::<M>(state)?.bytes)?;
         inst.phase = phase;
         inst.model = model;
         Ok(OK)
@@ -626,7 +633,7 @@ pub unsafe fn free_fmu_state<M: FmuModel + Clone>(
             return Ok(OK);
         };
         if !slot.is_null() {
-            handle_ref(*slot)?;
+            handle_ref::<M>(*slot)?;
             drop(Box::from_raw(*slot as *mut StateHandle));
             *slot = ptr::null_mut();
         }
@@ -642,7 +649,7 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel + Clone>(
     size: *mut usize,
 ) -> fmi2Status {
     call::<M>(c, "fmi2SerializedFMUstateSize", phase::FMU_STATE, |_| {
-        let n = handle_ref(state)?.bytes.len();
+        let n = handle_ref::<M>(state)?.bytes.len();
         *size.as_mut().ok_or("size pointer must not be NULL")? = n;
         Ok(OK)
     })
@@ -657,7 +664,7 @@ pub unsafe fn serialize_fmu_state<M: FmuModel + Clone>(
     size: usize,
 ) -> fmi2Status {
     call::<M>(c, "fmi2SerializeFMUstate", phase::FMU_STATE, |_| {
-        let bytes = &handle_ref(state)?.bytes;
+        let bytes = &handle_ref::<M>(state)?.bytes;
         if size < bytes.len() {
             return Err(format!(
                 "buffer of {size} bytes is too small for the state ({} bytes)",
@@ -683,9 +690,9 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel + Clone>(
         let bytes = slice(bytes as *const u8, size, "serializedState")?.to_vec();
         restore::<M>(&bytes)?; // refuse a bad blob now, not at fmi2SetFMUstate
         if slot.is_null() {
-            *slot = Box::into_raw(StateHandle::new(bytes)) as fmi2FMUstate;
+            *slot = Box::into_raw(StateHandle::new(M::GUID, bytes)) as fmi2FMUstate;
         } else {
-            handle_ref(*slot)?.bytes = bytes;
+            handle_ref::<M>(*slot)?.bytes = bytes;
         }
         Ok(OK)
     })

@@ -71,17 +71,22 @@ pub struct StateHandle {
     pub bytes: Vec<u8>,
 }
 
-const HANDLE_TAG: u64 = 0x4f4c_454f_5354_4154; // "OLEOSTAT"
+/// The tag of a live handle: derived from the model's GUID, so that a handle of another model
+/// (another FMU loaded in the same process) is refused before its bytes are read.
+fn handle_tag(guid: &str) -> u64 {
+    fnv1a(guid.as_bytes()) | 1 // never 0, the tag of a freed handle
+}
 
 impl StateHandle {
-    pub fn new(bytes: Vec<u8>) -> Box<StateHandle> {
+    pub fn new(guid: &str, bytes: Vec<u8>) -> Box<StateHandle> {
         Box::new(StateHandle {
-            tag: HANDLE_TAG,
+            tag: handle_tag(guid),
             bytes,
         })
     }
-    pub fn is_valid(&self) -> bool {
-        self.tag == HANDLE_TAG
+    /// A live handle of the model with this GUID.
+    pub fn is_valid(&self, guid: &str) -> bool {
+        self.tag == handle_tag(guid)
     }
 }
 

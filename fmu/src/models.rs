@@ -1,5 +1,5 @@
-//! The models this packager knows, each with its self-contained variable table included by
-//! path (as each model's `build.rs` does), its documentation prose and its library name.
+//! The models this packager knows, each with its variable table (the table crates, as each
+//! model's `build.rs` uses them), its documentation prose and its library name.
 //!
 //! The packager links no model crate: each FMU crate invokes `export_fmi2!`, so a binary that
 //! linked two of them would carry two sets of `#[no_mangle] fmi2*` symbols. The XML and GUID
@@ -11,19 +11,9 @@ use model_description::{ModelInfo, Variable};
 
 use crate::documentation::Prose;
 
-#[path = "../../src/strut/variables.rs"]
-#[allow(dead_code, clippy::too_many_arguments)]
-mod strut_table;
-
-// The Integer-typed OleoStrut table for Ecos (cosim/ecos-strut): derived from strut_table.
-use strut_table as strut_variables;
-#[path = "../../cosim/ecos-strut/src/table.rs"]
-#[allow(dead_code)]
-mod integer_strut_table;
-
-#[path = "../../airframe/src/variables.rs"]
-#[allow(dead_code, clippy::too_many_arguments)]
-mod airframe_table;
+use oleostrut_table as strut_table;
+// The Integer-typed OleoStrut table for Ecos (feature `integer-enums`): derived from strut_table.
+use oleostrut_table::integer as integer_strut_table;
 
 /// One FMU the packager can build.
 pub struct Model {
@@ -46,7 +36,7 @@ pub const OLEOSTRUT: Model = Model {
     variables: strut_table::VARIABLES,
     crate_name: "oleostrut",
     build: "cargo build --release -p oleostrut",
-    table: "src/strut/variables.rs",
+    table: "tables/oleostrut/src/lib.rs",
     prose: &Prose {
         overview: include_str!("../doc/overview.html"),
         model: include_str!("../doc/model.html"),
@@ -64,7 +54,7 @@ pub const AIRFRAME: Model = Model {
     variables: airframe_table::VARIABLES,
     crate_name: "airframe",
     build: "cargo build --release -p airframe",
-    table: "airframe/src/variables.rs",
+    table: "tables/airframe/src/lib.rs",
     prose: &Prose {
         overview: include_str!("../../airframe/doc/overview.html"),
         model: include_str!("../../airframe/doc/model.html"),
@@ -83,11 +73,10 @@ pub const AIRFRAME: Model = Model {
 pub const OLEOSTRUT_INTEGER: Model = Model {
     key: "oleostrut-integer",
     info: &integer_strut_table::MODEL_INFO,
-    variables: &integer_strut_table::VARIABLES,
-    crate_name: "oleostrut_ecos",
-    build:
-        "cargo build --release --manifest-path cosim/ecos-strut/Cargo.toml --target-dir target/ecos",
-    table: "cosim/ecos-strut/src/table.rs (from src/strut/variables.rs)",
+    variables: integer_strut_table::VARIABLES,
+    crate_name: "oleostrut",
+    build: "cargo build --release -p oleostrut --features integer-enums --target-dir target/ecos",
+    table: "tables/oleostrut/src/integer.rs (from tables/oleostrut/src/lib.rs)",
     prose: OLEOSTRUT.prose,
 };
 

@@ -266,7 +266,7 @@ mod tests {
             check_guid: true,
         })
         .unwrap_err();
-        assert!(err.contains("airframe/src/variables.rs"), "{err}");
+        assert!(err.contains("tables/airframe/src/lib.rs"), "{err}");
         assert!(!output.exists());
     }
 }

@@ -8,14 +8,11 @@ use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
 
-#[path = "../../tests/fuzz_driver/mod.rs"]
-mod fuzz_driver;
-
-use fuzz_driver::{Config, Driver, Functions};
+use oleostrut_fuzz_driver::{linked_functions, Config, Driver, Functions};
 
 fn functions() -> &'static Functions {
     static F: OnceLock<Functions> = OnceLock::new();
-    F.get_or_init(Functions::from_exports)
+    F.get_or_init(|| linked_functions!(oleostrut))
 }
 
 fuzz_target!(|data: &[u8]| {

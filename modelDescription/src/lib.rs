@@ -4,7 +4,9 @@
 //! the FMU binary (value-reference lookup, causality checks, start values) and, with the `xml`
 //! feature, the generated `modelDescription.xml` and its GUID, so the two cannot drift apart.
 
+mod parameter;
 mod table;
+pub use parameter::*;
 pub use table::*;
 
 #[cfg(feature = "xml")]

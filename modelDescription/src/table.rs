@@ -167,16 +167,22 @@ impl Kind {
 
 /// `const` builders, so that a model's table reads as one line per variable.
 impl Variable {
+    /// Declared minimum of a Real or Integer (an Integer's is `value` truncated).
     pub const fn min(mut self, value: f64) -> Self {
-        if let Kind::Real { ref mut min, .. } = self.kind {
-            *min = Some(value);
+        match self.kind {
+            Kind::Real { ref mut min, .. } => *min = Some(value),
+            Kind::Integer { ref mut min, .. } => *min = Some(value as i32),
+            _ => {}
         }
         self
     }
 
+    /// Declared maximum of a Real or Integer (an Integer's is `value` truncated).
     pub const fn max(mut self, value: f64) -> Self {
-        if let Kind::Real { ref mut max, .. } = self.kind {
-            *max = Some(value);
+        match self.kind {
+            Kind::Real { ref mut max, .. } => *max = Some(value),
+            Kind::Integer { ref mut max, .. } => *max = Some(value as i32),
+            _ => {}
         }
         self
     }

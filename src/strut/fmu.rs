@@ -11,7 +11,7 @@ use super::dynamics::{InputTrack, Inputs, Outputs, StrutSystem, N_EVENTS, N_STAT
 use super::initial::initial_state;
 use super::params::Params;
 use super::physics::Strut;
-use super::variables::{self, vr};
+use super::variables::vr;
 use crate::fmi2::bytes::{ByteReader, ByteWriter};
 use crate::fmi2::{FmuModel, Logger, StepOutcome};
 use crate::solver::{Event, HybridSystem, Integrator, OutOfDomain, SolverError, Tolerances};
@@ -97,26 +97,34 @@ fn inputs_to(i: &Inputs) -> [f64; 4] {
 }
 
 /// The variable table and GUID an OleoStrut binary is exported with. The standard interface is
-/// MODEL.md §12; a variant (for an importer with a limitation) changes only the declarations.
+/// MODEL.md §12; a variant (for an importer with a limitation) changes only the declarations:
+/// the same variables with the same value references, parameters and start values.
 pub trait Interface: Clone + Copy + Send + 'static {
     const INFO: &'static ModelInfo;
     const VARIABLES: &'static [Variable];
     const GUID: &'static str;
 }
 
-/// The interface of MODEL.md §12: `OleoStrut.fmu`.
+/// The interface build.rs generated the model description and GUID of: MODEL.md §12
+/// (`OleoStrut.fmu`), or with the `integer-enums` feature its Integer-enumeration variant
+/// (`OleoStrutI`, for Ecos).
 #[derive(Debug, Clone, Copy)]
-pub struct Standard;
+pub struct Built;
 
-impl Interface for Standard {
-    const INFO: &'static ModelInfo = &variables::MODEL_INFO;
-    const VARIABLES: &'static [Variable] = variables::VARIABLES;
+#[cfg(not(feature = "integer-enums"))]
+use super::variables as built_table;
+#[cfg(feature = "integer-enums")]
+use super::variables::integer as built_table;
+
+impl Interface for Built {
+    const INFO: &'static ModelInfo = &built_table::MODEL_INFO;
+    const VARIABLES: &'static [Variable] = built_table::VARIABLES;
     const GUID: &'static str = crate::GUID;
 }
 
 /// The state of one OleoStrut instance.
 #[derive(Clone)]
-pub struct StrutFmu<I: Interface = Standard> {
+pub struct StrutFmu<I: Interface = Built> {
     params: Params,
     tolerance: f64,
     start_time: f64,
@@ -252,7 +260,7 @@ impl<I: Interface> StrutFmu<I> {
 
     /// Every Real output is finite at the current state (otherwise names the first that is not).
     fn check_outputs_finite(&self) -> Result<(), String> {
-        for v in variables::VARIABLES
+        for v in I::VARIABLES
             .iter()
             .filter(|v| v.causality == Causality::Output && v.base_type() == BaseType::Real)
         {
@@ -335,7 +343,7 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
     fn new() -> Self {
         let mut inputs = [0.0; 4];
         for (slot, &r) in inputs.iter_mut().zip(&INPUTS) {
-            *slot = variables::VARIABLES
+            *slot = I::VARIABLES
                 .iter()
                 .find(|v| v.value_reference == r)
                 .and_then(Variable::start_real)
@@ -617,7 +625,7 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
     fn save(&self) -> Vec<u8> {
         let mut w = ByteWriter::new();
         w.u16(PAYLOAD_VERSION);
-        for v in variables::VARIABLES
+        for v in I::VARIABLES
             .iter()
             .filter(|v| v.causality == Causality::Parameter)
         {
@@ -654,7 +662,7 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
             ));
         }
         let mut m = Self::new();
-        for v in variables::VARIABLES
+        for v in I::VARIABLES
             .iter()
             .filter(|v| v.causality == Causality::Parameter)
         {

@@ -8,4 +8,5 @@ pub mod physics;
 #[cfg(test)]
 mod tests;
 pub mod validate;
-pub mod variables;
+/// The variable table (crate `oleostrut-table`).
+pub use oleostrut_table as variables;

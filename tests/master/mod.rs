@@ -1,9 +1,7 @@
 //! A minimal FMI 2.0 master over the built library's exported symbols, shared by the
 //! robustness tests (`abuse.rs`, `parameters_api.rs`, `memory.rs`).
 //!
-//! Types come from `fmi2_test_support` and the variable table is included by path with this
-//! crate's own `model_description`, so these tests never mix types with the `oleostrut` rlib
-//! (see `tests/fuzz_driver/mod.rs`).
+//! Types come from `fmi2_test_support` and the variable table from its crate `oleostrut-table`.
 
 #![allow(dead_code)]
 
@@ -12,10 +10,7 @@ use std::sync::OnceLock;
 
 pub use fmi2_test_support::*;
 
-#[path = "../../src/strut/variables.rs"]
-#[allow(unused)]
-pub mod variables;
-pub use variables::{vr, VARIABLES};
+pub use oleostrut_table::{vr, VARIABLES};
 
 pub const OK: fmi2Status = fmi2Status_fmi2OK;
 pub const WARNING: fmi2Status = fmi2Status_fmi2Warning;

@@ -1,11 +1,11 @@
-// The OleoStrut variable table with its Enumeration variables declared as Integer (min and max
-// from the enumeration's items), and its model information with modelIdentifier OleoStrutI.
-// Derived at compile time from `super::strut_variables` (src/strut/variables.rs), so the
-// two tables cannot drift. Compiled into build.rs and into the library.
+//! The OleoStrut table with its Enumeration variables declared as Integer (min and max from the
+//! enumeration's items), and its model information with modelIdentifier OleoStrutI: for
+//! co-simulation engines that cannot set Enumeration variables (Ecos 0.7.2 drops them from the
+//! model description). Derived at compile time from the standard table, so the two cannot drift.
 
 use model_description::{Kind, ModelInfo, Variable};
 
-use super::strut_variables as base;
+use crate as base;
 
 const N: usize = base::VARIABLES.len();
 
@@ -67,7 +67,8 @@ const fn integer_table() -> [Variable; N] {
     out
 }
 
-pub const VARIABLES: [Variable; N] = integer_table();
+/// Every variable of OleoStrutI, in the order of modelDescription.xml.
+pub const VARIABLES: &[Variable] = &integer_table();
 
 pub const MODEL_INFO: ModelInfo = ModelInfo {
     model_name: "OleoStrutI",

@@ -1,80 +1,184 @@
-// The FMI interface of OleoStrut (MODEL.md §12): the one table from which the build generates
-// modelDescription.xml and its GUID, and through which the binary resolves value references.
-//
-// This file is also compiled into build.rs, so it may use only `model_description` and itself.
-// (No inner doc comments here: they are not allowed in a module included by path.)
+//! The FMI interface of OleoStrut (MODEL.md §12): the one table from which the build generates
+//! modelDescription.xml and its GUID, and through which the binary resolves value references.
+//!
+//! An ordinary crate, so that the model (a dependency), its build script (a build-dependency),
+//! the tests and the packager read the same table. It depends only on `model_description`.
+//!
+//! Each parameter is written once, as a row of [`parameters!`]: its value reference, its name,
+//! unit, default, bounds and description, and the field of the model's parameter struct that
+//! holds it ([`parameter_access!`]). The model's validation and refusal messages come from
+//! these rows ([`Parameter::check`]); only the physical checks across parameters are written
+//! by hand, in the model.
+//!
+//! [`integer`]: the same table with its enumerations declared as Integer (OleoStrutI).
+
+pub mod integer;
+
+pub use model_description;
 
 use model_description::build::{display_unit as du, parameter as param, real, unit};
 use model_description::log_category;
 use model_description::{
     Capabilities, Causality, DefaultExperiment, EnumerationType, Initial, Kind, LogCategory,
-    ModelInfo, Unit, Variability, Variable,
+    ModelInfo, Parameter, ParameterValue, Unit, Variability, Variable,
 };
 
-/// Value references. Each is unique across all base types.
-pub mod vr {
-    pub const GRAVITY: u32 = 0;
-    pub const AMBIENT_PRESSURE: u32 = 1;
-    pub const UPPER_MASS: u32 = 2;
-    pub const LOWER_MASS: u32 = 3;
-    pub const TIRE_STIFFNESS: u32 = 4;
-    pub const TIRE_DAMPING: u32 = 5;
-    pub const STROKE_MAX: u32 = 6;
-    pub const AREA_PNEUMATIC: u32 = 7;
-    pub const AREA_HYDRAULIC: u32 = 8;
-    pub const POLYTROPIC_EXPONENT: u32 = 9;
-    pub const PRIMARY_VOLUME: u32 = 10;
-    pub const PRIMARY_PRESSURE: u32 = 11;
-    pub const SECONDARY_VOLUME: u32 = 12;
-    pub const SECONDARY_PRESSURE: u32 = 13;
-    pub const OIL_DENSITY: u32 = 14;
-    pub const OIL_VISCOSITY: u32 = 15;
-    pub const ORIFICE_DIAMETER: u32 = 16;
-    pub const ORIFICE_LENGTH: u32 = 17;
-    pub const FRICTION_FORCE: u32 = 18;
-    pub const FRICTION_VELOCITY: u32 = 19;
-    pub const STOP_STIFFNESS: u32 = 20;
-    pub const STOP_DAMPING: u32 = 21;
-    pub const SINK_SPEED: u32 = 22;
-    pub const LIFT_FRACTION: u32 = 23;
+/// Declares the parameters once. Each row `VR = value reference => field: variable bounds;`
+/// gives the constant `vr::VR`, the entry of [`PARAMETERS`] (the variable with its bounds) and
+/// the arm of [`parameter_access!`] that maps the value reference to the model's `field`.
+macro_rules! parameters {
+    (
+        $(#[$vr_doc:meta])*
+        pub mod vr { $($other:item)* }
+        $($VR:ident = $vr:literal => $field:ident: $ctor:ident($($arg:expr),* $(,)?) $(.$bound:ident($b:expr))*;)*
+    ) => {
+        $(#[$vr_doc])*
+        pub mod vr {
+            $(pub const $VR: u32 = $vr;)*
+            $($other)*
+        }
 
-    pub const ORIFICE_COUNT_COMPRESSION: u32 = 30;
-    pub const ORIFICE_COUNT_EXTENSION: u32 = 31;
-    pub const COUPLING: u32 = 32;
-    pub const INITIAL_CONDITION: u32 = 33;
+        /// Every parameter with its bounds, in the order of modelDescription.xml.
+        pub const PARAMETERS: &[Parameter] = &[
+            $(Parameter::of($ctor(vr::$VR, $($arg),*))$(.$bound($b))*,)*
+        ];
 
-    pub const ROAD_HEIGHT: u32 = 40;
-    pub const ROAD_RATE: u32 = 41;
-    pub const ATTACHMENT_POSITION: u32 = 42;
-    pub const ATTACHMENT_VELOCITY: u32 = 43;
+        /// Implements, for the model's parameter struct (one field per row of [`PARAMETERS`],
+        /// named in the row): get and set by value reference (`real`, `set_real`, `integer`,
+        /// `set_integer`; a set is refused for another kind or an unknown enumeration value)
+        /// and `Default` from the start values. A field missing from either fails to compile.
+        #[macro_export]
+        macro_rules! parameter_access {
+            ($ty:ty) => {
+                impl $ty {
+                    /// Value of a Real parameter, `None` if `reference` is not one.
+                    pub fn real(&self, reference: u32) -> Option<f64> {
+                        use $crate::model_description::ParameterValue;
+                        match reference {
+                            $($crate::vr::$VR => ParameterValue::real(self.$field),)*
+                            _ => None,
+                        }
+                    }
 
-    pub const STRUT_FORCE: u32 = 50;
-    pub const STROKE: u32 = 51;
-    pub const STROKE_RATE: u32 = 52;
-    pub const GAS_FORCE: u32 = 53;
-    pub const HYDRAULIC_FORCE: u32 = 54;
-    pub const FRICTION_FORCE_OUT: u32 = 55;
-    pub const STOP_FORCE: u32 = 56;
-    pub const GAS_PRESSURE: u32 = 57;
-    pub const TIRE_FORCE: u32 = 58;
-    pub const TIRE_DEFLECTION: u32 = 59;
-    pub const UPPER_POSITION: u32 = 60;
-    pub const UPPER_VELOCITY: u32 = 61;
-    pub const UPPER_ACCELERATION: u32 = 62;
-    pub const LOWER_POSITION: u32 = 63;
-    pub const LOWER_VELOCITY: u32 = 64;
-    pub const LOAD_FACTOR: u32 = 65;
-    pub const ENERGY_HYDRAULIC: u32 = 66;
-    pub const ENERGY_FRICTION: u32 = 67;
-    pub const ENERGY_ROAD_WORK: u32 = 68;
-    pub const ENERGY_BALANCE_ERROR: u32 = 69;
+                    /// Sets a Real parameter; false if `reference` is not one.
+                    pub fn set_real(&mut self, reference: u32, value: f64) -> bool {
+                        use $crate::model_description::ParameterValue;
+                        match reference {
+                            $($crate::vr::$VR => match ParameterValue::from_real(value) {
+                                Some(v) => {
+                                    self.$field = v;
+                                    true
+                                }
+                                None => false,
+                            },)*
+                            _ => false,
+                        }
+                    }
 
-    pub const SECONDARY_ACTIVE: u32 = 70;
-    pub const TIRE_IN_CONTACT: u32 = 71;
+                    /// Value of an Integer or Enumeration parameter.
+                    pub fn integer(&self, reference: u32) -> Option<i32> {
+                        use $crate::model_description::ParameterValue;
+                        match reference {
+                            $($crate::vr::$VR => ParameterValue::integer(self.$field),)*
+                            _ => None,
+                        }
+                    }
 
-    pub const BREAKOVER_STROKE: u32 = 80;
-    pub const STATIC_STROKE: u32 = 81;
-    pub const STATIC_STIFFNESS: u32 = 82;
+                    /// Sets an Integer or Enumeration parameter; false for an unknown reference
+                    /// or an enumeration value that does not exist.
+                    pub fn set_integer(&mut self, reference: u32, value: i32) -> bool {
+                        use $crate::model_description::ParameterValue;
+                        match reference {
+                            $($crate::vr::$VR => match ParameterValue::from_integer(value) {
+                                Some(v) => {
+                                    self.$field = v;
+                                    true
+                                }
+                                None => false,
+                            },)*
+                            _ => false,
+                        }
+                    }
+                }
+
+                impl Default for $ty {
+                    /// The table's start values.
+                    fn default() -> Self {
+                        Self {
+                            $($field: $crate::start($crate::vr::$VR),)*
+                        }
+                    }
+                }
+            };
+        }
+    };
+}
+
+parameters! {
+    /// Value references. Each is unique across all base types.
+    pub mod vr {
+        pub const ROAD_HEIGHT: u32 = 40;
+        pub const ROAD_RATE: u32 = 41;
+        pub const ATTACHMENT_POSITION: u32 = 42;
+        pub const ATTACHMENT_VELOCITY: u32 = 43;
+
+        pub const STRUT_FORCE: u32 = 50;
+        pub const STROKE: u32 = 51;
+        pub const STROKE_RATE: u32 = 52;
+        pub const GAS_FORCE: u32 = 53;
+        pub const HYDRAULIC_FORCE: u32 = 54;
+        pub const FRICTION_FORCE_OUT: u32 = 55;
+        pub const STOP_FORCE: u32 = 56;
+        pub const GAS_PRESSURE: u32 = 57;
+        pub const TIRE_FORCE: u32 = 58;
+        pub const TIRE_DEFLECTION: u32 = 59;
+        pub const UPPER_POSITION: u32 = 60;
+        pub const UPPER_VELOCITY: u32 = 61;
+        pub const UPPER_ACCELERATION: u32 = 62;
+        pub const LOWER_POSITION: u32 = 63;
+        pub const LOWER_VELOCITY: u32 = 64;
+        pub const LOAD_FACTOR: u32 = 65;
+        pub const ENERGY_HYDRAULIC: u32 = 66;
+        pub const ENERGY_FRICTION: u32 = 67;
+        pub const ENERGY_ROAD_WORK: u32 = 68;
+        pub const ENERGY_BALANCE_ERROR: u32 = 69;
+
+        pub const SECONDARY_ACTIVE: u32 = 70;
+        pub const TIRE_IN_CONTACT: u32 = 71;
+
+        pub const BREAKOVER_STROKE: u32 = 80;
+        pub const STATIC_STROKE: u32 = 81;
+        pub const STATIC_STIFFNESS: u32 = 82;
+    }
+
+    GRAVITY = 0 => gravity: param("gravity", "m/s2", "", 9.80665, "Gravitational acceleration g").min(0.0);
+    AMBIENT_PRESSURE = 1 => ambient_pressure: param("ambient_pressure", "Pa", "bar", 101325.0, "Ambient (atmospheric) pressure p_atm, absolute").min(0.0);
+    UPPER_MASS = 2 => upper_mass: param("upper.mass", "kg", "", 3500.0, "Upper mass M_U: the airframe share carried by this gear (> 0)").above(0.0);
+    LOWER_MASS = 3 => lower_mass: param("lower.mass", "kg", "", 60.0, "Lower mass M_L: piston, axle, wheel and tyre (> 0)").above(0.0);
+    TIRE_STIFFNESS = 4 => tire_stiffness: param("tire.stiffness", "N/m", "kN/m", 1.2e6, "Tyre vertical stiffness k_t (> 0)").above(0.0);
+    TIRE_DAMPING = 5 => tire_damping: param("tire.damping", "N.s/m", "kN.s/m", 1000.0, "Tyre vertical damping c_t").min(0.0);
+    STROKE_MAX = 6 => stroke_max: param("strut.stroke_max", "m", "mm", 0.3, "Usable stroke s_max, from full extension to the bottoming stop (> 0)").above(0.0);
+    AREA_PNEUMATIC = 7 => area_pneumatic: param("strut.area_pneumatic", "m2", "cm2", 5.026548245743669e-3, "Pneumatic area A_a: gas volume swept per unit stroke (> 0)").above(0.0);
+    AREA_HYDRAULIC = 8 => area_hydraulic: param("strut.area_hydraulic", "m2", "cm2", 5.026548245743669e-3, "Hydraulic area A_h: oil volume pushed through the orifices per unit stroke (> 0)").above(0.0);
+    POLYTROPIC_EXPONENT = 9 => polytropic_exponent: param("gas.polytropic_exponent", "1", "", 1.1, "Polytropic exponent n of both gas charges (1 = isothermal, 1.4 = adiabatic air)").min(1.0).max(1.67);
+    PRIMARY_VOLUME = 10 => primary_volume: param("gas.primary.volume", "m3", "l", 8.545132017764238e-4, "Primary gas volume V_10 at full extension (> 0)").above(0.0);
+    PRIMARY_PRESSURE = 11 => primary_pressure: param("gas.primary.pressure", "Pa", "MPa", 3865646.1642102827, "Primary pre-charge pressure p_10 (absolute) at full extension (> 0)").above(0.0);
+    SECONDARY_VOLUME = 12 => secondary_volume: param("gas.secondary.volume", "m3", "l", 7.539822368615503e-4, "Secondary gas volume V_20 behind the separator; 0 = single-stage strut").min(0.0);
+    SECONDARY_PRESSURE = 13 => secondary_pressure: param("gas.secondary.pressure", "Pa", "MPa", 8295403.319028711, "Secondary pre-charge pressure p_20 (absolute); must exceed p_10 when V_20 > 0").above(0.0);
+    OIL_DENSITY = 14 => oil_density: param("oil.density", "kg/m3", "", 850.0, "Oil density rho (> 0)").above(0.0);
+    OIL_VISCOSITY = 15 => oil_kinematic_viscosity: param("oil.kinematic_viscosity", "m2/s", "cSt", 1.6e-5, "Oil kinematic viscosity nu (> 0)").above(0.0);
+    ORIFICE_DIAMETER = 16 => orifice_diameter: param("orifice.diameter", "m", "mm", 5.5e-3, "Diameter d_o of one damping orifice (> 0)").above(0.0);
+    ORIFICE_LENGTH = 17 => orifice_length: param("orifice.length", "m", "mm", 0.01, "Length L_o of one damping orifice (short tube)").min(0.0);
+    ORIFICE_COUNT_COMPRESSION = 30 => orifice_count_compression: integer_param("orifice.count_compression", 4, "Number N_c of orifices open in compression (flapper valve open)").min(1.0);
+    ORIFICE_COUNT_EXTENSION = 31 => orifice_count_extension: integer_param("orifice.count_extension", 1, "Number N_e of orifices open in extension (flapper valve closed)").min(1.0);
+    FRICTION_FORCE = 18 => friction_force: param("friction.force", "N", "kN", 300.0, "Coulomb seal friction F_c").min(0.0);
+    FRICTION_VELOCITY = 19 => friction_velocity_scale: param("friction.velocity_scale", "m/s", "mm/s", 1e-3, "Stroke rate v_f of the smoothed sign tanh(sdot/v_f) (> 0)").above(0.0);
+    STOP_STIFFNESS = 20 => stop_stiffness: param("stop.stiffness", "N/m", "kN/m", 1e8, "End-stop stiffness k_e (top-out and bottoming, > 0)").above(0.0);
+    STOP_DAMPING = 21 => stop_damping: param("stop.damping", "N.s/m2", "", 5e8, "End-stop Hunt-Crossley damping d_e (force = penetration * (k_e + d_e * rate))").min(0.0);
+    COUPLING = 32 => coupling: enum_param("coupling", "CouplingMode", COUPLING_STANDALONE, "standalone: 2-DOF gear; attachment: the airframe drives attachment.position/velocity and receives strut.force");
+    INITIAL_CONDITION = 33 => initial_condition: enum_param("initial.condition", "InitialCondition", INITIAL_TOUCHDOWN, "touchdown (MODEL.md 8.2) or static equilibrium (8.1)");
+    SINK_SPEED = 22 => sink_speed: param("initial.sink_speed", "m/s", "", 3.05, "Sink speed v_0 at touchdown (downward positive)").min(0.0);
+    LIFT_FRACTION = 23 => lift_fraction: real("lift_fraction", Causality::Parameter, Variability::Tunable, "1", "", Some(2.0 / 3.0), "Rotor lift as a fraction lambda of the upper-mass weight (standalone mode only)").min(0.0);
 }
 
 /// Enumeration values of `coupling`.
@@ -322,7 +426,7 @@ const fn integer_param(
         initial: Some(Initial::Exact),
         kind: Kind::Integer {
             start: Some(start),
-            min: Some(1),
+            min: None,
             max: None,
         },
         dependencies: None,
@@ -376,36 +480,9 @@ const VEL: &str = "attachment.velocity";
 const ZR: &str = "road.height";
 const ZRD: &str = "road.rate";
 
-/// Every variable of the FMU, in the order of modelDescription.xml.
-pub const VARIABLES: &[Variable] = &[
-    param(vr::GRAVITY, "gravity", "m/s2", "", 9.80665, "Gravitational acceleration g").min(0.0),
-    param(vr::AMBIENT_PRESSURE, "ambient_pressure", "Pa", "bar", 101325.0, "Ambient (atmospheric) pressure p_atm, absolute").min(0.0),
-    param(vr::UPPER_MASS, "upper.mass", "kg", "", 3500.0, "Upper mass M_U: the airframe share carried by this gear (> 0)").min(0.0),
-    param(vr::LOWER_MASS, "lower.mass", "kg", "", 60.0, "Lower mass M_L: piston, axle, wheel and tyre (> 0)").min(0.0),
-    param(vr::TIRE_STIFFNESS, "tire.stiffness", "N/m", "kN/m", 1.2e6, "Tyre vertical stiffness k_t (> 0)").min(0.0),
-    param(vr::TIRE_DAMPING, "tire.damping", "N.s/m", "kN.s/m", 1000.0, "Tyre vertical damping c_t").min(0.0),
-    param(vr::STROKE_MAX, "strut.stroke_max", "m", "mm", 0.3, "Usable stroke s_max, from full extension to the bottoming stop (> 0)").min(0.0),
-    param(vr::AREA_PNEUMATIC, "strut.area_pneumatic", "m2", "cm2", 5.026548245743669e-3, "Pneumatic area A_a: gas volume swept per unit stroke (> 0)").min(0.0),
-    param(vr::AREA_HYDRAULIC, "strut.area_hydraulic", "m2", "cm2", 5.026548245743669e-3, "Hydraulic area A_h: oil volume pushed through the orifices per unit stroke (> 0)").min(0.0),
-    param(vr::POLYTROPIC_EXPONENT, "gas.polytropic_exponent", "1", "", 1.1, "Polytropic exponent n of both gas charges (1 = isothermal, 1.4 = adiabatic air)").min(1.0).max(1.67),
-    param(vr::PRIMARY_VOLUME, "gas.primary.volume", "m3", "l", 8.545132017764238e-4, "Primary gas volume V_10 at full extension (> 0)").min(0.0),
-    param(vr::PRIMARY_PRESSURE, "gas.primary.pressure", "Pa", "MPa", 3865646.1642102827, "Primary pre-charge pressure p_10 (absolute) at full extension (> 0)").min(0.0),
-    param(vr::SECONDARY_VOLUME, "gas.secondary.volume", "m3", "l", 7.539822368615503e-4, "Secondary gas volume V_20 behind the separator; 0 = single-stage strut").min(0.0),
-    param(vr::SECONDARY_PRESSURE, "gas.secondary.pressure", "Pa", "MPa", 8295403.319028711, "Secondary pre-charge pressure p_20 (absolute); must exceed p_10 when V_20 > 0").min(0.0),
-    param(vr::OIL_DENSITY, "oil.density", "kg/m3", "", 850.0, "Oil density rho (> 0)").min(0.0),
-    param(vr::OIL_VISCOSITY, "oil.kinematic_viscosity", "m2/s", "cSt", 1.6e-5, "Oil kinematic viscosity nu (> 0)").min(0.0),
-    param(vr::ORIFICE_DIAMETER, "orifice.diameter", "m", "mm", 5.5e-3, "Diameter d_o of one damping orifice (> 0)").min(0.0),
-    param(vr::ORIFICE_LENGTH, "orifice.length", "m", "mm", 0.01, "Length L_o of one damping orifice (short tube)").min(0.0),
-    integer_param(vr::ORIFICE_COUNT_COMPRESSION, "orifice.count_compression", 4, "Number N_c of orifices open in compression (flapper valve open)"),
-    integer_param(vr::ORIFICE_COUNT_EXTENSION, "orifice.count_extension", 1, "Number N_e of orifices open in extension (flapper valve closed)"),
-    param(vr::FRICTION_FORCE, "friction.force", "N", "kN", 300.0, "Coulomb seal friction F_c").min(0.0),
-    param(vr::FRICTION_VELOCITY, "friction.velocity_scale", "m/s", "mm/s", 1e-3, "Stroke rate v_f of the smoothed sign tanh(sdot/v_f) (> 0)").min(0.0),
-    param(vr::STOP_STIFFNESS, "stop.stiffness", "N/m", "kN/m", 1e8, "End-stop stiffness k_e (top-out and bottoming, > 0)").min(0.0),
-    param(vr::STOP_DAMPING, "stop.damping", "N.s/m2", "", 5e8, "End-stop Hunt-Crossley damping d_e (force = penetration * (k_e + d_e * rate))").min(0.0),
-    enum_param(vr::COUPLING, "coupling", "CouplingMode", COUPLING_STANDALONE, "standalone: 2-DOF gear; attachment: the airframe drives attachment.position/velocity and receives strut.force"),
-    enum_param(vr::INITIAL_CONDITION, "initial.condition", "InitialCondition", INITIAL_TOUCHDOWN, "touchdown (MODEL.md 8.2) or static equilibrium (8.1)"),
-    param(vr::SINK_SPEED, "initial.sink_speed", "m/s", "", 3.05, "Sink speed v_0 at touchdown (downward positive)").min(0.0),
-    real(vr::LIFT_FRACTION, "lift_fraction", Causality::Parameter, Variability::Tunable, "1", "", Some(2.0 / 3.0), "Rotor lift as a fraction lambda of the upper-mass weight (standalone mode only)").min(0.0),
+/// The variables after the parameters, in the order of modelDescription.xml.
+#[rustfmt::skip]
+const OTHERS: &[Variable] = &[
     input(vr::ROAD_HEIGHT, "road.height", "m", "mm", "Road height z_r under the tyre (upward positive)"),
     input(vr::ROAD_RATE, "road.rate", "m/s", "", "Rate of change of the road height under the tyre (should be the derivative of road.height)"),
     input(vr::ATTACHMENT_POSITION, "attachment.position", "m", "mm", "Attachment mode: vertical position y_A of the strut's upper end (same reference as upper.position)"),
@@ -436,3 +513,41 @@ pub const VARIABLES: &[Variable] = &[
     calculated(vr::STATIC_STROKE, "strut.static_stroke", "m", "mm", STATIC, "Static stroke s_s under the full weight M_U g (no lift, MODEL.md 8.1)"),
     calculated(vr::STATIC_STIFFNESS, "strut.static_stiffness", "N/m", "kN/m", STATIC, "Gas-spring tangent stiffness K_s at the static stroke"),
 ];
+
+const N_VARIABLES: usize = PARAMETERS.len() + OTHERS.len();
+
+/// The parameters' variables followed by the others.
+const fn all_variables() -> [Variable; N_VARIABLES] {
+    let mut out = [OTHERS[0]; N_VARIABLES];
+    let mut i = 0;
+    while i < PARAMETERS.len() {
+        out[i] = PARAMETERS[i].variable;
+        i += 1;
+    }
+    while i < N_VARIABLES {
+        out[i] = OTHERS[i - PARAMETERS.len()];
+        i += 1;
+    }
+    out
+}
+
+/// Every variable of the FMU, in the order of modelDescription.xml.
+pub const VARIABLES: &[Variable] = &all_variables();
+
+/// The parameter row of a value reference.
+pub fn parameter(reference: u32) -> Option<&'static Parameter> {
+    PARAMETERS
+        .iter()
+        .find(|p| p.variable.value_reference == reference)
+}
+
+/// The start value of a parameter, for [`parameter_access!`]'s `Default`.
+///
+/// # Panics
+/// If `reference` is not a parameter or its start does not fit the field's type: a table
+/// mistake, which every test that makes the default parameters finds.
+pub fn start<T: ParameterValue>(reference: u32) -> T {
+    parameter(reference)
+        .and_then(|p| T::from_start(&p.variable))
+        .unwrap_or_else(|| panic!("value reference {reference}: no start value of this type"))
+}

@@ -23,22 +23,16 @@
 //!
 //! Every violation panics with the recent call trace (libFuzzer reports it as a crash).
 
-#![allow(dead_code, non_snake_case, unexpected_cfgs, clippy::missing_safety_doc)]
+#![allow(dead_code, non_snake_case, clippy::missing_safety_doc)]
 
 use std::ffi::{c_char, CString};
 use std::ptr;
 
 use fmi2_test_support::*;
 use model_description::{BaseType, Causality, Kind, Variability, Variable};
-
-// The variable table by path, with this crate's own `model_description`, and the FMI types from
-// `fmi2_test_support`: the tests then never mix types of the `oleostrut` rlib's dependencies with
-// their own (cargo writes that rlib to one file for every feature set, so after a
-// `cargo build -p oleostrut` it may have been built against other copies of those crates).
-#[path = "../../src/strut/variables.rs"]
-#[allow(unused)]
-mod variables;
-use variables::VARIABLES;
+// The table of the model under test; the driver links no model crate, so that the seeded run
+// tests the built library through its symbols and libFuzzer the linked-in functions alike.
+use oleostrut_table::VARIABLES;
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
 const WARNING: fmi2Status = fmi2Status_fmi2Warning;
@@ -46,8 +40,10 @@ const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
 const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
 
-/// The exported C functions, from a loaded library or linked in directly.
+/// The exported C functions, from a loaded library or linked in directly, and the GUID the
+/// library was built with.
 pub struct Functions {
+    pub guid: &'static str,
     pub fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE,
     pub fmi2GetVersion: fmi2GetVersionTYPE,
     pub fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE,
@@ -87,16 +83,23 @@ pub struct Functions {
 macro_rules! function_table {
     ($($f:ident),* $(,)?) => {
         impl Functions {
-            /// The functions of a library loaded through its symbols (the built cdylib).
-            pub fn from_binding(b: &Fmi2Binding) -> Functions {
-                Functions { $($f: Some(*b.$f.as_ref().expect(stringify!($f))),)* }
+            /// The functions of a library loaded through its symbols (the built cdylib) and
+            /// the GUID it was built with.
+            pub fn from_binding(b: &Fmi2Binding, guid: &'static str) -> Functions {
+                Functions { guid, $($f: Some(*b.$f.as_ref().expect(stringify!($f))),)* }
             }
-            /// The functions linked in from the `oleostrut` rlib (for coverage-guided fuzzing;
-            /// cargo-fuzz builds everything with one feature set, so the types agree).
-            #[cfg(fuzzing)]
-            pub fn from_exports() -> Functions {
-                Functions { $($f: Some(oleostrut::fmi2_exports::$f),)* }
-            }
+        }
+
+        /// The functions of a model crate linked in, `linked_functions!(oleostrut)` (for
+        /// coverage-guided fuzzing, so that libFuzzer instruments the model's code).
+        #[macro_export]
+        macro_rules! linked_functions {
+            ($model:ident) => {
+                $crate::Functions {
+                    guid: $model::GUID,
+                    $($f: Some($model::fmi2_exports::$f),)*
+                }
+            };
         }
     };
 }
@@ -912,8 +915,8 @@ impl<'a> Driver<'a> {
             functions.logger = None;
         }
         let good_name = self.instance_name();
-        let good_guid = CString::new(oleostrut::GUID).unwrap();
-        let bad_guid = CString::new(format!("{}x", oleostrut::GUID)).unwrap();
+        let good_guid = CString::new(self.f.guid).unwrap();
+        let bad_guid = CString::new(format!("{}x", self.f.guid)).unwrap();
         let bad_utf8 = CString::new(vec![b'a', 0xff, b'b']).unwrap();
         // 0 good, 1 wrong GUID, 2 Model Exchange, 3 odd fmuType, 4 NULL name, 5 NULL GUID,
         // 6 NULL callbacks, 7 name not UTF-8.
@@ -2256,7 +2259,7 @@ impl<'a> Driver<'a> {
         let log = Box::new(Log::default());
         let functions = callbacks(&log);
         let name = self.instance_name();
-        let guid = CString::new(oleostrut::GUID).unwrap();
+        let guid = CString::new(self.f.guid).unwrap();
         let c = unsafe {
             api!(
                 self,

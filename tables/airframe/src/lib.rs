@@ -1,13 +1,12 @@
-// The FMI interface of Airframe: the one table from which the build generates
-// modelDescription.xml and its GUID, and through which the binary resolves value references.
-//
-// This file is also compiled into build.rs and into the packager (fmu/), so it may use only
-// `model_description` and itself. (No inner doc comments: they are not allowed in a module
-// included by path.)
-//
-// The number of attachment points is N_GEAR = 3. To change it, add or remove one `gear!` row
-// per attachment point in VARIABLES and one entry in FORCES / GEAR_GEOMETRY below; the build
-// checks the table (unique names and value references, dependencies) and the model reads N_GEAR.
+//! The FMI interface of Airframe: the one table from which the build generates
+//! modelDescription.xml and its GUID, and through which the binary resolves value references.
+//!
+//! An ordinary crate, so that the model (a dependency), its build script (a build-dependency)
+//! and the tests read the same table. It depends only on `model_description`.
+//!
+//! The number of attachment points is N_GEAR = 3. To change it, add or remove one `gear!` row
+//! per attachment point in VARIABLES and one entry in FORCES / GEAR_GEOMETRY below; the build
+//! checks the table (unique names and value references, dependencies) and the model reads N_GEAR.
 
 use model_description::build::{display_unit as du, parameter as param, real, unit};
 use model_description::log_category;
