@@ -143,6 +143,27 @@ pub trait ParameterValue: Copy {
     }
 }
 
+/// Implements [`ParameterValue`] for a model's enumeration type from its items' values,
+/// `enumeration_value!(Coupling { Standalone = COUPLING_STANDALONE, ... })`.
+#[macro_export]
+macro_rules! enumeration_value {
+    ($ty:ty { $($variant:ident = $value:path),* $(,)? }) => {
+        impl $crate::ParameterValue for $ty {
+            fn integer(self) -> Option<i32> {
+                Some(match self {
+                    $(Self::$variant => $value,)*
+                })
+            }
+            fn from_integer(value: i32) -> Option<Self> {
+                [$((Self::$variant, $value)),*]
+                    .into_iter()
+                    .find(|&(_, v)| v == value)
+                    .map(|(item, _)| item)
+            }
+        }
+    };
+}
+
 impl ParameterValue for f64 {
     fn real(self) -> Option<f64> {
         Some(self)

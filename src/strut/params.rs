@@ -68,40 +68,16 @@ impl std::fmt::Display for ParamError {
 use super::variables::{
     COUPLING_ATTACHMENT, COUPLING_STANDALONE, INITIAL_STATIC, INITIAL_TOUCHDOWN,
 };
-use model_description::ParameterValue;
 
 // Get and set by value reference, and `Default` (the double-stage design of MODEL.md §9) from
 // the table's start values: each field is mapped to its value reference in the table's rows.
 oleostrut_table::parameter_access!(Params);
 
-impl ParameterValue for Coupling {
-    fn integer(self) -> Option<i32> {
-        Some(match self {
-            Coupling::Standalone => COUPLING_STANDALONE,
-            Coupling::Attachment => COUPLING_ATTACHMENT,
-        })
-    }
-    fn from_integer(value: i32) -> Option<Self> {
-        match value {
-            COUPLING_STANDALONE => Some(Coupling::Standalone),
-            COUPLING_ATTACHMENT => Some(Coupling::Attachment),
-            _ => None,
-        }
-    }
-}
-
-impl ParameterValue for InitialCondition {
-    fn integer(self) -> Option<i32> {
-        Some(match self {
-            InitialCondition::Touchdown => INITIAL_TOUCHDOWN,
-            InitialCondition::Static => INITIAL_STATIC,
-        })
-    }
-    fn from_integer(value: i32) -> Option<Self> {
-        match value {
-            INITIAL_TOUCHDOWN => Some(InitialCondition::Touchdown),
-            INITIAL_STATIC => Some(InitialCondition::Static),
-            _ => None,
-        }
-    }
-}
+model_description::enumeration_value!(Coupling {
+    Standalone = COUPLING_STANDALONE,
+    Attachment = COUPLING_ATTACHMENT,
+});
+model_description::enumeration_value!(InitialCondition {
+    Touchdown = INITIAL_TOUCHDOWN,
+    Static = INITIAL_STATIC,
+});

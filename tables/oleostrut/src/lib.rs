@@ -64,13 +64,7 @@ macro_rules! parameters {
                     pub fn set_real(&mut self, reference: u32, value: f64) -> bool {
                         use $crate::model_description::ParameterValue;
                         match reference {
-                            $($crate::vr::$VR => match ParameterValue::from_real(value) {
-                                Some(v) => {
-                                    self.$field = v;
-                                    true
-                                }
-                                None => false,
-                            },)*
+                            $($crate::vr::$VR => $crate::store(&mut self.$field, ParameterValue::from_real(value)),)*
                             _ => false,
                         }
                     }
@@ -89,13 +83,7 @@ macro_rules! parameters {
                     pub fn set_integer(&mut self, reference: u32, value: i32) -> bool {
                         use $crate::model_description::ParameterValue;
                         match reference {
-                            $($crate::vr::$VR => match ParameterValue::from_integer(value) {
-                                Some(v) => {
-                                    self.$field = v;
-                                    true
-                                }
-                                None => false,
-                            },)*
+                            $($crate::vr::$VR => $crate::store(&mut self.$field, ParameterValue::from_integer(value)),)*
                             _ => false,
                         }
                     }
@@ -541,6 +529,12 @@ pub fn parameter(reference: u32) -> Option<&'static Parameter> {
         .find(|p| p.variable.value_reference == reference)
 }
 
+/// Stores a converted value, for [`parameter_access!`]; false (and the field unchanged) if the
+/// value does not convert.
+pub fn store<T: ParameterValue>(field: &mut T, value: Option<T>) -> bool {
+    value.map(|v| *field = v).is_some()
+}
+
 /// The start value of a parameter, for [`parameter_access!`]'s `Default`.
 ///
 /// # Panics
@@ -550,4 +544,34 @@ pub fn start<T: ParameterValue>(reference: u32) -> T {
     parameter(reference)
         .and_then(|p| T::from_start(&p.variable))
         .unwrap_or_else(|| panic!("value reference {reference}: no start value of this type"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_is_consistent_and_every_default_within_its_bounds() {
+        model_description::check_table(&MODEL_INFO, VARIABLES).unwrap();
+        model_description::check_table(&integer::MODEL_INFO, integer::VARIABLES).unwrap();
+        for p in PARAMETERS {
+            let v = &p.variable;
+            if let Some(x) = v.start_real().or(v.start_integer().map(f64::from)) {
+                p.check(x).unwrap();
+            }
+            assert_eq!(parameter(v.value_reference), Some(p));
+        }
+    }
+
+    #[test]
+    fn the_integer_variant_differs_only_in_its_enumerations() {
+        assert_eq!(VARIABLES.len(), integer::VARIABLES.len());
+        for (a, b) in VARIABLES.iter().zip(integer::VARIABLES) {
+            assert_eq!((a.name, a.value_reference), (b.name, b.value_reference));
+            assert_eq!(a.start_integer(), b.start_integer());
+            if !matches!(a.kind, Kind::Enumeration { .. }) {
+                assert_eq!(a, b);
+            }
+        }
+    }
 }
