@@ -4,7 +4,7 @@
 //! An ordinary crate, so that the model (a dependency), its build script (a build-dependency),
 //! the tests and the packager read the same table. It depends only on `model_description`.
 //!
-//! Each parameter is written once, as a row of [`parameters!`]: its value reference, its name,
+//! Each parameter is written once, as a row of `parameters!`: its value reference, its name,
 //! unit, default, bounds and description, and the field of the model's parameter struct that
 //! holds it ([`parameter_access!`]). The model's validation and refusal messages come from
 //! these rows ([`Parameter::check`]); only the physical checks across parameters are written
