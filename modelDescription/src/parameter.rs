@@ -143,6 +143,33 @@ pub trait ParameterValue: Copy {
     }
 }
 
+/// A parameter's field behind its value reference, whatever its type: what a table's
+/// parameter-access macro hands out, so that one match on the value reference serves every
+/// kind and every direction.
+pub trait ParameterSlot {
+    fn get_real(&self) -> Option<f64>;
+    fn get_integer(&self) -> Option<i32>;
+    /// Stores `value` if it converts to the field's type; false (field unchanged) otherwise.
+    fn set_real(&mut self, value: f64) -> bool;
+    /// Stores `value` if it converts to the field's type; false (field unchanged) otherwise.
+    fn set_integer(&mut self, value: i32) -> bool;
+}
+
+impl<T: ParameterValue> ParameterSlot for T {
+    fn get_real(&self) -> Option<f64> {
+        self.real()
+    }
+    fn get_integer(&self) -> Option<i32> {
+        self.integer()
+    }
+    fn set_real(&mut self, value: f64) -> bool {
+        T::from_real(value).map(|v| *self = v).is_some()
+    }
+    fn set_integer(&mut self, value: i32) -> bool {
+        T::from_integer(value).map(|v| *self = v).is_some()
+    }
+}
+
 /// Implements [`ParameterValue`] for a model's enumeration type from its items' values,
 /// `enumeration_value!(Coupling { Standalone = COUPLING_STANDALONE, ... })`.
 #[macro_export]

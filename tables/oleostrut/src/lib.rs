@@ -51,41 +51,48 @@ macro_rules! parameters {
         macro_rules! parameter_access {
             ($ty:ty) => {
                 impl $ty {
+                    /// The field behind a parameter's value reference.
+                    fn parameter_slot(
+                        &self,
+                        reference: u32,
+                    ) -> Option<&dyn $crate::model_description::ParameterSlot> {
+                        Some(match reference {
+                            $($crate::vr::$VR => &self.$field,)*
+                            _ => return None,
+                        })
+                    }
+
+                    fn parameter_slot_mut(
+                        &mut self,
+                        reference: u32,
+                    ) -> Option<&mut dyn $crate::model_description::ParameterSlot> {
+                        Some(match reference {
+                            $($crate::vr::$VR => &mut self.$field,)*
+                            _ => return None,
+                        })
+                    }
+
                     /// Value of a Real parameter, `None` if `reference` is not one.
                     pub fn real(&self, reference: u32) -> Option<f64> {
-                        use $crate::model_description::ParameterValue;
-                        match reference {
-                            $($crate::vr::$VR => ParameterValue::real(self.$field),)*
-                            _ => None,
-                        }
+                        self.parameter_slot(reference)?.get_real()
                     }
 
                     /// Sets a Real parameter; false if `reference` is not one.
                     pub fn set_real(&mut self, reference: u32, value: f64) -> bool {
-                        use $crate::model_description::ParameterValue;
-                        match reference {
-                            $($crate::vr::$VR => $crate::store(&mut self.$field, ParameterValue::from_real(value)),)*
-                            _ => false,
-                        }
+                        self.parameter_slot_mut(reference)
+                            .is_some_and(|p| p.set_real(value))
                     }
 
                     /// Value of an Integer or Enumeration parameter.
                     pub fn integer(&self, reference: u32) -> Option<i32> {
-                        use $crate::model_description::ParameterValue;
-                        match reference {
-                            $($crate::vr::$VR => ParameterValue::integer(self.$field),)*
-                            _ => None,
-                        }
+                        self.parameter_slot(reference)?.get_integer()
                     }
 
                     /// Sets an Integer or Enumeration parameter; false for an unknown reference
                     /// or an enumeration value that does not exist.
                     pub fn set_integer(&mut self, reference: u32, value: i32) -> bool {
-                        use $crate::model_description::ParameterValue;
-                        match reference {
-                            $($crate::vr::$VR => $crate::store(&mut self.$field, ParameterValue::from_integer(value)),)*
-                            _ => false,
-                        }
+                        self.parameter_slot_mut(reference)
+                            .is_some_and(|p| p.set_integer(value))
                     }
                 }
 
@@ -399,12 +406,8 @@ const fn calculated(
     .depends(&[], parameters, false)
 }
 
-const fn integer_param(
-    vr: u32,
-    name: &'static str,
-    start: i32,
-    description: &'static str,
-) -> Variable {
+/// A fixed parameter with an exact start, of any kind.
+const fn fixed(vr: u32, name: &'static str, kind: Kind, description: &'static str) -> Variable {
     Variable {
         name,
         value_reference: vr,
@@ -412,13 +415,23 @@ const fn integer_param(
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         initial: Some(Initial::Exact),
-        kind: Kind::Integer {
-            start: Some(start),
-            min: None,
-            max: None,
-        },
+        kind,
         dependencies: None,
     }
+}
+
+const fn integer_param(
+    vr: u32,
+    name: &'static str,
+    start: i32,
+    description: &'static str,
+) -> Variable {
+    let kind = Kind::Integer {
+        start: Some(start),
+        min: None,
+        max: None,
+    };
+    fixed(vr, name, kind, description)
 }
 
 const fn enum_param(
@@ -428,19 +441,11 @@ const fn enum_param(
     start: i32,
     description: &'static str,
 ) -> Variable {
-    Variable {
-        name,
-        value_reference: vr,
-        description,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        kind: Kind::Enumeration {
-            type_name,
-            start: Some(start),
-        },
-        dependencies: None,
-    }
+    let kind = Kind::Enumeration {
+        type_name,
+        start: Some(start),
+    };
+    fixed(vr, name, kind, description)
 }
 
 const fn boolean_output(
@@ -527,12 +532,6 @@ pub fn parameter(reference: u32) -> Option<&'static Parameter> {
     PARAMETERS
         .iter()
         .find(|p| p.variable.value_reference == reference)
-}
-
-/// Stores a converted value, for [`parameter_access!`]; false (and the field unchanged) if the
-/// value does not convert.
-pub fn store<T: ParameterValue>(field: &mut T, value: Option<T>) -> bool {
-    value.map(|v| *field = v).is_some()
 }
 
 /// The start value of a parameter, for [`parameter_access!`]'s `Default`.
