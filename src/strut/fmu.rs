@@ -12,6 +12,11 @@ use super::initial::initial_state;
 use super::params::Params;
 use super::physics::Strut;
 use super::variables::vr;
+// The table build.rs generated the model description of (see `Built`).
+#[cfg(not(feature = "integer-enums"))]
+use super::variables as built_table;
+#[cfg(feature = "integer-enums")]
+use super::variables::integer as built_table;
 use crate::fmi2::bytes::{ByteReader, ByteWriter};
 use crate::fmi2::{FmuModel, Logger, StepOutcome};
 use crate::solver::{Event, HybridSystem, Integrator, OutOfDomain, SolverError, Tolerances};
@@ -110,11 +115,6 @@ pub trait Interface: Clone + Copy + Send + 'static {
 /// (`OleoStrutI`, for Ecos).
 #[derive(Debug, Clone, Copy)]
 pub struct Built;
-
-#[cfg(not(feature = "integer-enums"))]
-use super::variables as built_table;
-#[cfg(feature = "integer-enums")]
-use super::variables::integer as built_table;
 
 impl Interface for Built {
     const INFO: &'static ModelInfo = &built_table::MODEL_INFO;
