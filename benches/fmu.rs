@@ -2,7 +2,7 @@
 //! (`cargo bench --bench fmu`; plain `std::time::Instant`, no harness).
 //!
 //! Two runs at 1 ms communication steps:
-//! * **landing**: the default experiment (MODEL.md §8.2, default parameters), 1.5 s, reading
+//! * **landing**: the default experiment (docs/oleostrut.md §8.2, default parameters), 1.5 s, reading
 //!   `strut.force` after every step;
 //! * **bumps**: 10 s of taxiing from static equilibrium (`initial.condition` = 2,
 //!   `lift_fraction` = 0) over the semi-prepared MIL-A-8863C 1 − cos bump of §8.3
@@ -47,7 +47,7 @@ const H: f64 = 1e-3;
 /// Reference tolerance for the accuracy column.
 const REFERENCE_TOLERANCE: f64 = 1e-10;
 
-/// Semi-prepared bump of MODEL.md §8.3.
+/// Semi-prepared bump of docs/oleostrut.md §8.3.
 const BUMP_HEIGHT: f64 = 0.0532;
 const BUMP_LENGTH: f64 = 0.6096;
 const BUMP_SPEED: f64 = 3.0;

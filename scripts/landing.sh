@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: build and package OleoStrut.fmu, validate it with FMPy, simulate the default landing
-# (MODEL.md 8.2) through FMPy, print its figures and write out/landing.png and out/landing.csv.
+# (docs/oleostrut.md 8.2) through FMPy, print its figures and write out/landing.png and out/landing.csv.
 # Extra arguments go to `oleostrut landing` (python/oleostrut/landing.py; e.g. --set lift_fraction=1).
 set -euo pipefail
 # shellcheck source=scripts/lib.sh

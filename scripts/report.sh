@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The paper's studies on the built FMU (MODEL.md §8): landing, bumps and stepped-sine
+# The paper's studies on the built FMU (docs/oleostrut.md §8): landing, bumps and stepped-sine
 # transmissibility for the single- and the double-stage strut, plus the checks against closed forms.
 # Writes the report folder out/report/ (summary.md, summary.html, PNGs, CSV tables, metrics.json,
 # time series) and the FMI cross-check artefacts of the default experiment in target/fmu/crosscheck/.

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Every test: the Rust unit and C-API tests (cargo test) and the FMPy tests (pytest).
+# Every test: the style gates (scripts/lint.sh), the Rust unit and C-API tests (cargo test), the
+# FMPy, studies, documentation and co-simulation tests (pytest), portability and memory checks.
 # Runs every stage even after a failure, so each runner's summary is printed; exits non-zero if any failed.
 set -euo pipefail
 # shellcheck source=scripts/lib.sh
@@ -8,6 +9,9 @@ cd "$ROOT"
 
 bash scripts/setup.sh
 failed=()
+
+say "lint: rustfmt, clippy -D warnings, ruff"
+bash scripts/lint.sh || failed+=("lint")
 
 # The FMU first: the C-API integration tests load the built cdylib, and pytest needs the FMU.
 # --release everywhere: one build of the dependencies serves the FMU and the tests, and the
@@ -21,6 +25,8 @@ cargo test --workspace --release || failed+=("cargo test")
 if [ "$built" = yes ]; then
     say "pytest tests/python"
     "$VENV/bin/python" -m pytest tests/python -q || failed+=("pytest")
+    say "pytest tests/docs (citations resolve inside docs/, interface tables match the FMU)"
+    "$VENV/bin/python" -m pytest tests/docs -q || failed+=("pytest docs")
     say "pytest tests/studies"
     "$VENV/bin/python" -m pytest tests/studies -q || failed+=("pytest studies")
     say "portability: the packaged binary needs glibc <= 2.17 and only basic system libraries"

@@ -5,7 +5,7 @@
 //!   [`fmi2::FmuModel`].
 //! * [`solver`] (crate `hybrid-ode`): the error-controlled integrator with switching-event
 //!   location.
-//! * [`strut`]: the physics of MODEL.md and its binding to the FMI layer.
+//! * [`strut`]: the physics of docs/oleostrut.md and its binding to the FMI layer.
 
 /// The integrator (workspace crate `hybrid-ode`).
 pub use hybrid_ode as solver;

@@ -5,7 +5,7 @@
 //!
 //! Every case checks that each step completes (fmi2OK, or fmi2Warning when a stop is hit),
 //! that every output stays finite, that the stops engage where they should (and a warning is
-//! logged when they do), and that `energy.balance_error` (MODEL.md §7) stays small against the
+//! logged when they do), and that `energy.balance_error` (docs/oleostrut.md §7) stays small against the
 //! energy put in.
 
 mod master;
@@ -15,7 +15,7 @@ use master::*;
 const S_MAX: f64 = 0.3;
 const M_U: f64 = 3500.0;
 const G: f64 = 9.80665;
-/// The single-stage configuration of MODEL.md §12.
+/// The single-stage configuration of docs/oleostrut.md §12.
 const SINGLE_STAGE: [(u32, f64); 3] = [
     (vr::PRIMARY_VOLUME, 1.6084954386379742e-3),
     (vr::PRIMARY_PRESSURE, 1927750.997056718),
@@ -67,7 +67,7 @@ fn warned(f: &Fmu, what: &str) -> bool {
     f.warnings().iter().any(|w| w.contains(what))
 }
 
-/// ½ M_U v0²: the touchdown energy of MODEL.md §8.2.
+/// ½ M_U v0²: the touchdown energy of docs/oleostrut.md §8.2.
 fn touchdown_energy(v0: f64) -> f64 {
     0.5 * M_U * v0 * v0
 }

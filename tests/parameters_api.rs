@@ -1,4 +1,4 @@
-//! Parameter validation through the C API of the built library (MODEL.md §12, issue 5).
+//! Parameter validation through the C API of the built library (docs/oleostrut.md §12, issue 5).
 //!
 //! * Every value outside a variable's declared `min`/`max`, and every NaN or infinity, is
 //!   refused at fmi2SetReal/fmi2SetInteger time with a message naming the variable and the bound.

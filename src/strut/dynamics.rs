@@ -1,4 +1,4 @@
-//! Equations of motion (MODEL.md §6), switching functions (§10) and energy bookkeeping (§7) of
+//! Equations of motion (docs/oleostrut.md §6), switching functions (§10) and energy bookkeeping (§7) of
 //! the strut as a [`HybridSystem`] for the integrator.
 //!
 //! State layout (both coupling modes use the same vector; in attachment mode the `Y_U`, `V_U`
@@ -16,7 +16,7 @@
 //!
 //! The stroke-rate reversal ṡ = 0 is *not* an event: the orifice count N_c/N_e follows the
 //! instantaneous sign of ṡ. F_h is continuous there and only its slope jumps, a kink that the
-//! error control absorbs (MODEL.md §10, first option); this avoids the chattering of a root
+//! error control absorbs (docs/oleostrut.md §10, first option); this avoids the chattering of a root
 //! finder while the strut rests.
 //!
 //! # Why an explicit integrator (crate `hybrid-ode`, Dormand–Prince 5(4))
@@ -65,7 +65,7 @@ pub const N_EVENTS: usize = modes::COUNT;
 /// TOP_OUT (g = −s), BOTTOMING (g = s − s_max), TURBULENT (g = u − u*).
 pub use super::physics::modes::{mode_bit, BOTTOMING, CONTACT, STAGE2, TOP_OUT, TURBULENT};
 
-/// The inputs of the FMU (MODEL.md §12).
+/// The inputs of the FMU (docs/oleostrut.md §12).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Inputs {
     pub road_height: f64,
@@ -132,7 +132,7 @@ impl InputTrack {
     }
 }
 
-/// The outputs of MODEL.md §12 (all but the energy balance, which needs E(0)).
+/// The outputs of docs/oleostrut.md §12 (all but the energy balance, which needs E(0)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outputs {
     pub strut_force: f64,
@@ -214,7 +214,7 @@ impl<'a> StrutSystem<'a> {
         }
     }
 
-    /// All outputs of MODEL.md §12 except the energy balance, with the modes the caller passes
+    /// All outputs of docs/oleostrut.md §12 except the energy balance, with the modes the caller passes
     /// (at a communication point: the restart modes). Outside the gas law's domain the force
     /// outputs are NaN.
     pub fn outputs(&self, t: f64, x: &[f64; N_STATES], modes: u32) -> Outputs {

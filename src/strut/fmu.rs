@@ -20,7 +20,7 @@ use crate::fmi2::bytes::{ByteReader, ByteWriter};
 use crate::fmi2::{FmuModel, Logger, StepOutcome};
 use crate::solver::{Event, HybridSystem, Integrator, SolverError, Statistics, Tolerances};
 
-/// Relative tolerance when the master does not define one (MODEL.md §12 DefaultExperiment).
+/// Relative tolerance when the master does not define one (docs/oleostrut.md §12 DefaultExperiment).
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 
 /// The integrator bounds the local error of each step; the error of a whole landing is
@@ -72,7 +72,7 @@ fn inputs_to(i: &Inputs) -> [f64; 4] {
 }
 
 /// The variable table and GUID an OleoStrut binary is exported with. The standard interface is
-/// MODEL.md §12; a variant (for an importer with a limitation) changes only the declarations:
+/// docs/oleostrut.md §12; a variant (for an importer with a limitation) changes only the declarations:
 /// the same variables with the same value references, parameters and start values.
 pub trait Interface: Clone + Copy + Send + 'static {
     const INFO: &'static ModelInfo;
@@ -80,7 +80,7 @@ pub trait Interface: Clone + Copy + Send + 'static {
     const GUID: &'static str;
 }
 
-/// The interface build.rs generated the model description and GUID of: MODEL.md §12
+/// The interface build.rs generated the model description and GUID of: docs/oleostrut.md §12
 /// (`OleoStrut.fmu`), or with the `integer-enums` feature its Integer-enumeration variant
 /// (`OleoStrutI`, for Ecos).
 #[derive(Debug, Clone, Copy)]
@@ -142,7 +142,7 @@ impl<I: Interface> StrutFmu<I> {
         }
     }
 
-    /// Inputs over the next step (MODEL.md §6.2): each position moves with its rate input (or
+    /// Inputs over the next step (docs/oleostrut.md §6.2): each position moves with its rate input (or
     /// with the derivative the master gave), and when a rate has a derivative the position is
     /// its integral, so that input power and stored energy stay consistent.
     fn track(&self, values: [f64; 4]) -> InputTrack {
@@ -189,7 +189,7 @@ impl<I: Interface> StrutFmu<I> {
         Ok(sys.outputs(self.time, &x, modes))
     }
 
-    /// The residual of the energy balance (MODEL.md §7), with the held inputs, so that a jump
+    /// The residual of the energy balance (docs/oleostrut.md §7), with the held inputs, so that a jump
     /// the master just applied is not yet counted. Zero before initialization.
     fn energy_balance(&self) -> f64 {
         let Some(strut) = &self.strut else {

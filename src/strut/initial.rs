@@ -1,4 +1,4 @@
-//! Initial states (MODEL.md §8.1, §8.2, §12) for each initial condition × coupling mode.
+//! Initial states (docs/oleostrut.md §8.1, §8.2, §12) for each initial condition × coupling mode.
 
 use super::dynamics::{Inputs, N_STATES, V_L, V_U, Y_L, Y_U};
 use super::params::{Coupling, InitialCondition};

@@ -1,6 +1,6 @@
-//! The parameters of MODEL.md §9/§12, with their physical validation.
+//! The parameters of docs/oleostrut.md §9/§12, with their physical validation.
 
-/// How the upper mass is represented (MODEL.md §6).
+/// How the upper mass is represented (docs/oleostrut.md §6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Coupling {
     /// 2-DOF gear, 4 mechanical states (§6.1).
@@ -9,7 +9,7 @@ pub enum Coupling {
     Attachment,
 }
 
-/// Initial state (MODEL.md §8.1, §8.2, §12).
+/// Initial state (docs/oleostrut.md §8.1, §8.2, §12).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InitialCondition {
     Touchdown,
@@ -69,7 +69,7 @@ use super::variables::{
     COUPLING_ATTACHMENT, COUPLING_STANDALONE, INITIAL_STATIC, INITIAL_TOUCHDOWN,
 };
 
-// Get and set by value reference, and `Default` (the double-stage design of MODEL.md §9) from
+// Get and set by value reference, and `Default` (the double-stage design of docs/oleostrut.md §9) from
 // the table's start values: each field is mapped to its value reference in the table's rows.
 oleostrut_table::parameter_access!(Params);
 

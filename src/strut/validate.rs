@@ -1,4 +1,4 @@
-//! Physical validation of a parameter set (MODEL.md §12: an impossible set is refused in
+//! Physical validation of a parameter set (docs/oleostrut.md §12: an impossible set is refused in
 //! fmi2ExitInitializationMode with a message naming the parameter and the bound).
 //!
 //! Every Real parameter must be finite, and every parameter must lie within the bounds of its

@@ -1,4 +1,4 @@
-//! Seal friction, MODEL.md §5.2: Coulomb friction with a tanh-smoothed sign.
+//! Seal friction, docs/oleostrut.md §5.2: Coulomb friction with a tanh-smoothed sign.
 
 /// F_f = F_c tanh(ṡ / v_f), constant in pressure (the paper's eq. 6).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,4 +1,4 @@
-//! Gas spring, MODEL.md §4: primary stage, break-over, secondary stage behind a massless separator.
+//! Gas spring, docs/oleostrut.md §4: primary stage, break-over, secondary stage behind a massless separator.
 
 use crate::solver::OutOfDomain;
 
@@ -37,7 +37,7 @@ pub struct Gas {
     log_k2: f64,
 }
 
-/// Break-over stroke reported for a single-stage strut (MODEL.md §12: "1e10 m for a single stage").
+/// Break-over stroke reported for a single-stage strut (docs/oleostrut.md §12: "1e10 m for a single stage").
 pub const SINGLE_STAGE_BREAKOVER: f64 = 1e10;
 
 /// (e^(a x) − 1)/a, continuous at a = 0 (where it is x): the polytropic work integral

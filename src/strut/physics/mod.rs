@@ -1,4 +1,4 @@
-//! The strut's force laws (MODEL.md §4, §5) with every constant precomputed once.
+//! The strut's force laws (docs/oleostrut.md §4, §5) with every constant precomputed once.
 //!
 //! [`Strut::forces`] is the hot path of the FMU: one `ln` and one `exp` (gas), one `tanh`
 //! (friction), one `sqrt` in the turbulent orifice regime, no allocation. The discrete modes (gas stage,

@@ -1,4 +1,4 @@
-//! Orifice (hydraulic) damping, MODEL.md §5.1: asymmetric orifice count, Merritt's short-tube
+//! Orifice (hydraulic) damping, docs/oleostrut.md §5.1: asymmetric orifice count, Merritt's short-tube
 //! discharge coefficient with its published laminar/turbulent switch at ξ = 0.02.
 
 /// Merritt's switch: ξ = L_o/(d_o Re) below this is turbulent.
@@ -19,7 +19,7 @@ pub fn discharge_coefficient(xi: f64) -> f64 {
 /// Index 0 is compression (ṡ > 0, N_c orifices), index 1 extension (ṡ < 0, N_e orifices).
 /// The direction is chosen by the instantaneous sign of ṡ, not by a mode: F_h is continuous
 /// at ṡ = 0 (it vanishes there from both sides) and only its slope jumps, a kink that the
-/// integrator's error control absorbs (MODEL.md §10, first option).
+/// integrator's error control absorbs (docs/oleostrut.md §10, first option).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Orifice {
     rho: f64,

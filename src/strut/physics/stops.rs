@@ -1,4 +1,4 @@
-//! End stops, MODEL.md §5.3: Hunt–Crossley contact at full extension (top-out) and at full
+//! End stops, docs/oleostrut.md §5.3: Hunt–Crossley contact at full extension (top-out) and at full
 //! compression (bottoming), continuous at contact and clipped so that they never pull.
 
 /// Both stops share k_e and d_e.

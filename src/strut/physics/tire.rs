@@ -1,4 +1,4 @@
-//! Tyre, MODEL.md §5.5: unilateral point contact, linear spring and damper, clipped at 0.
+//! Tyre, docs/oleostrut.md §5.5: unilateral point contact, linear spring and damper, clipped at 0.
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tire {

@@ -1,4 +1,4 @@
-//! The energy bookkeeping of MODEL.md §7, instantaneously: along the derivative,
+//! The energy bookkeeping of docs/oleostrut.md §7, instantaneously: along the derivative,
 //! dE/dt = −(D_h' + D_f' + D_t' + D_e') + W_r' (+ W_A'), for random states in every mode.
 
 use super::{single_stage, Rng};

@@ -1,4 +1,4 @@
-//! Initial states: static equilibrium (MODEL.md §8.1) and touchdown (§8.2), both couplings.
+//! Initial states: static equilibrium (docs/oleostrut.md §8.1) and touchdown (§8.2), both couplings.
 
 use super::{rel, single_stage};
 use crate::solver::{modes_from_signs, HybridSystem};

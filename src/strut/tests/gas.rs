@@ -1,4 +1,4 @@
-//! Gas spring (MODEL.md §4).
+//! Gas spring (docs/oleostrut.md §4).
 
 use super::{rel, single_stage};
 use crate::solver::OutOfDomain;

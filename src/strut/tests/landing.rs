@@ -1,4 +1,4 @@
-//! End-to-end sanity with the integrator: the default landing (MODEL.md §8.2), a bump (§8.3),
+//! End-to-end sanity with the integrator: the default landing (docs/oleostrut.md §8.2), a bump (§8.3),
 //! the energy balance of §7, and the attachment consistency of §8.6.
 
 use super::single_stage;

@@ -1,4 +1,4 @@
-//! Unit tests of the strut physics against the closed forms of MODEL.md.
+//! Unit tests of the strut physics against the closed forms of docs/oleostrut.md.
 
 mod communication;
 mod energy;
@@ -12,7 +12,7 @@ mod validate;
 
 use super::params::Params;
 
-/// The single-stage design of MODEL.md §9/§12.
+/// The single-stage design of docs/oleostrut.md §9/§12.
 pub fn single_stage() -> Params {
     Params {
         primary_volume: 1.6084954386379742e-3,

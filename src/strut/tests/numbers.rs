@@ -1,4 +1,4 @@
-//! The design numbers of MODEL.md §9 for both default configurations.
+//! The design numbers of docs/oleostrut.md §9 for both default configurations.
 
 use super::{rel, single_stage};
 use crate::strut::params::Params;

@@ -1,4 +1,4 @@
-//! Orifice damping with Merritt's discharge coefficient (MODEL.md §5.1).
+//! Orifice damping with Merritt's discharge coefficient (docs/oleostrut.md §5.1).
 
 use super::rel;
 use crate::strut::dynamics::{mode_bit, TURBULENT};

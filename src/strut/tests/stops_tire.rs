@@ -1,4 +1,4 @@
-//! End stops (Hunt–Crossley, MODEL.md §5.3), friction (§5.2) and tyre (§5.5).
+//! End stops (Hunt–Crossley, docs/oleostrut.md §5.3), friction (§5.2) and tyre (§5.5).
 
 use super::{rel, Rng};
 use crate::strut::dynamics::{mode_bit, BOTTOMING, STAGE2, TOP_OUT};

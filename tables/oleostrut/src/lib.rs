@@ -1,4 +1,4 @@
-//! The FMI interface of OleoStrut (MODEL.md §12): the one table from which the build generates
+//! The FMI interface of OleoStrut (docs/oleostrut.md §12): the one table from which the build generates
 //! modelDescription.xml and its GUID, and through which the binary resolves value references.
 //!
 //! An ordinary crate, so that the model (a dependency), its build script (a build-dependency),
@@ -171,7 +171,7 @@ parameters! {
     STOP_STIFFNESS = 20 => stop_stiffness: param("stop.stiffness", "N/m", "kN/m", 1e8, "End-stop stiffness k_e (top-out and bottoming, > 0)").above(0.0);
     STOP_DAMPING = 21 => stop_damping: param("stop.damping", "N.s/m2", "", 5e8, "End-stop Hunt-Crossley damping d_e (force = penetration * (k_e + d_e * rate))").min(0.0);
     COUPLING = 32 => coupling: enum_param("coupling", "CouplingMode", COUPLING_STANDALONE, "standalone: 2-DOF gear; attachment: the airframe drives attachment.position/velocity and receives strut.force");
-    INITIAL_CONDITION = 33 => initial_condition: enum_param("initial.condition", "InitialCondition", INITIAL_TOUCHDOWN, "touchdown (MODEL.md 8.2) or static equilibrium (8.1)");
+    INITIAL_CONDITION = 33 => initial_condition: enum_param("initial.condition", "InitialCondition", INITIAL_TOUCHDOWN, "touchdown (docs/oleostrut.md 8.2) or static equilibrium (8.1)");
     SINK_SPEED = 22 => sink_speed: param("initial.sink_speed", "m/s", "", 3.05, "Sink speed v_0 at touchdown (downward positive)").min(0.0);
     LIFT_FRACTION = 23 => lift_fraction: real("lift_fraction", Causality::Parameter, Variability::Tunable, "1", "", Some(2.0 / 3.0), "Rotor lift as a fraction lambda of the upper-mass weight (standalone mode only)").min(0.0);
 }
@@ -225,12 +225,12 @@ pub const TYPE_DEFINITIONS: &[EnumerationType] = &[
             (
                 "touchdown",
                 INITIAL_TOUCHDOWN,
-                "tyre just touching, both masses sinking at initial.sink_speed (MODEL.md 8.2)",
+                "tyre just touching, both masses sinking at initial.sink_speed (docs/oleostrut.md 8.2)",
             ),
             (
                 "static",
                 INITIAL_STATIC,
-                "static equilibrium under the current lift fraction (MODEL.md 8.1)",
+                "static equilibrium under the current lift fraction (docs/oleostrut.md 8.1)",
             ),
         ],
     },
@@ -265,7 +265,7 @@ const STRUT: &[&[&str]] = &[GAS, ORIFICE, FRICTION, STOPS];
 const STRUT_AND_WEIGHT: &[&[&str]] = &[GAS, ORIFICE, FRICTION, STOPS, WEIGHT];
 /// The energy balance uses every physical parameter.
 const ALL_PHYSICAL: &[&[&str]] = &[GAS, ORIFICE, FRICTION, STOPS, WEIGHT, TIRE, &["lower.mass"]];
-/// What the static equilibrium of MODEL.md §8.1 depends on.
+/// What the static equilibrium of docs/oleostrut.md §8.1 depends on.
 const STATIC: &[&[&str]] = &[GAS, &["gravity", "upper.mass"]];
 
 pub const MODEL_INFO: ModelInfo = ModelInfo {
@@ -499,11 +499,11 @@ const OTHERS: &[Variable] = &[
     output(vr::ENERGY_HYDRAULIC, "energy.hydraulic", "J", "kJ", "Energy dissipated in the orifices since the start, D_h", &[], &[]),
     output(vr::ENERGY_FRICTION, "energy.friction", "J", "kJ", "Energy dissipated by seal friction since the start, D_f", &[], &[]),
     output(vr::ENERGY_ROAD_WORK, "energy.road_work", "J", "kJ", "Work done by the road on the tyre since the start, W_r", &[], &[]),
-    output(vr::ENERGY_BALANCE_ERROR, "energy.balance_error", "J", "", "Residual of the energy balance (MODEL.md 7): an integration-error measure", &[], ALL_PHYSICAL),
+    output(vr::ENERGY_BALANCE_ERROR, "energy.balance_error", "J", "", "Residual of the energy balance (docs/oleostrut.md 7): an integration-error measure", &[], ALL_PHYSICAL),
     boolean_output(vr::SECONDARY_ACTIVE, "gas.secondary_active", "True while the separator has lifted off (s > s_b, second stage)", &[POS], &[GAS]),
     boolean_output(vr::TIRE_IN_CONTACT, "tire.in_contact", "True while the tyre touches the road (delta > 0)", &[ZR], &[]),
     calculated(vr::BREAKOVER_STROKE, "strut.breakover_stroke", "m", "mm", &[GAS], "Break-over stroke s_b where the secondary chamber opens (1e10 m for a single stage)"),
-    calculated(vr::STATIC_STROKE, "strut.static_stroke", "m", "mm", STATIC, "Static stroke s_s under the full weight M_U g (no lift, MODEL.md 8.1)"),
+    calculated(vr::STATIC_STROKE, "strut.static_stroke", "m", "mm", STATIC, "Static stroke s_s under the full weight M_U g (no lift, docs/oleostrut.md 8.1)"),
     calculated(vr::STATIC_STIFFNESS, "strut.static_stiffness", "N/m", "kN/m", STATIC, "Gas-spring tangent stiffness K_s at the static stroke"),
 ];
 
