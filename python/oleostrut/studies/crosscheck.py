@@ -1,5 +1,5 @@
-"""FMI cross-check artefacts of the default experiment (FMI-CROSS-CHECK-RULES, §9.1.4 and the CSV
-rules of its appendix): the layout
+"""FMI cross-check artefacts of the default experiment (FMI-CROSS-CHECK-RULES, section 9.1.4
+and the CSV rules of its appendix): the layout
 
     <dir>/fmus/2.0/cs/linux64/<tool>/<version>/OleoStrut/
         OleoStrut.fmu  OleoStrut_ref.csv  OleoStrut_ref.opt  OleoStrut_in.csv  README.md
