@@ -1,4 +1,4 @@
-//! Equations of motion (MODEL.md §6), switching functions (§10) and energy bookkeeping (§7) of
+//! Equations of motion (docs/oleostrut.md §6), switching functions (§10) and energy bookkeeping (§7) of
 //! the strut as a [`HybridSystem`] for the integrator.
 //!
 //! State layout (both coupling modes use the same vector; in attachment mode the `Y_U`, `V_U`
@@ -16,11 +16,24 @@
 //!
 //! The stroke-rate reversal ṡ = 0 is *not* an event: the orifice count N_c/N_e follows the
 //! instantaneous sign of ṡ. F_h is continuous there and only its slope jumps, a kink that the
-//! error control absorbs (MODEL.md §10, first option); this avoids the chattering of a root
+//! error control absorbs (docs/oleostrut.md §10, first option); this avoids the chattering of a root
 //! finder while the strut rests.
+//!
+//! # Why an explicit integrator (crate `hybrid-ode`, Dormand–Prince 5(4))
+//! * The strut has ten states and a cheap right-hand side, so an explicit method costs six
+//!   evaluations per step and no Jacobian, no linear algebra and no allocation; an implicit
+//!   method would spend more on its Newton iteration than this spends on extra steps.
+//! * The stiffness is moderate: the fastest time constants (stops, tanh friction against the
+//!   lower mass) are about 0.2 ms, i.e. eigenvalues of about -5000 1/s. DOPRI5's stability
+//!   boundary (|hλ| ≈ 3.3) still allows steps of about 0.6 ms against communication steps of
+//!   1 ms, so the step-size control (not stability) decides most of the time.
+//! * Fifth order with local extrapolation is efficient at the tight tolerances the energy
+//!   balance needs, and the free 4th-order dense output lets the discontinuities (tyre
+//!   touchdown, Merritt switch) and kinks be located as roots of `g_i` on the continuous
+//!   extension, so no error-controlled step ever straddles one.
 
 use super::params::Params;
-use super::physics::{Strut, StrutForces};
+use super::physics::{modes, Strut, StrutForces};
 use crate::solver::{HybridSystem, OutOfDomain};
 
 /// Number of states.
@@ -46,25 +59,13 @@ pub const W_R: usize = 8;
 /// Work done by the airframe on the strut, W_A (attachment mode; 0 standalone).
 pub const W_A: usize = 9;
 
-/// Number of switching functions / mode bits.
-pub const N_EVENTS: usize = 5;
-/// Tyre contact, g = δ.
-pub const CONTACT: usize = 0;
-/// Secondary gas stage, g = s − s_b.
-pub const STAGE2: usize = 1;
-/// Top-out stop, g = −s.
-pub const TOP_OUT: usize = 2;
-/// Bottoming stop, g = s − s_max.
-pub const BOTTOMING: usize = 3;
-/// Merritt turbulent regime, g = u − u*.
-pub const TURBULENT: usize = 4;
+/// Number of switching functions / mode bits: one per regime of the force laws.
+pub const N_EVENTS: usize = modes::COUNT;
+/// The mode bits (indices of the switching functions): CONTACT (g = δ), STAGE2 (g = s − s_b),
+/// TOP_OUT (g = −s), BOTTOMING (g = s − s_max), TURBULENT (g = u − u*).
+pub use super::physics::modes::{mode_bit, BOTTOMING, CONTACT, STAGE2, TOP_OUT, TURBULENT};
 
-/// The mode bit of switching function `index`.
-pub const fn mode_bit(index: usize) -> u32 {
-    1 << index
-}
-
-/// The inputs of the FMU (MODEL.md §12).
+/// The inputs of the FMU (docs/oleostrut.md §12).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Inputs {
     pub road_height: f64,
@@ -131,7 +132,7 @@ impl InputTrack {
     }
 }
 
-/// The outputs of MODEL.md §12 (all but the energy balance, which needs E(0)).
+/// The outputs of docs/oleostrut.md §12 (all but the energy balance, which needs E(0)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outputs {
     pub strut_force: f64,
@@ -213,7 +214,7 @@ impl<'a> StrutSystem<'a> {
         }
     }
 
-    /// All outputs of MODEL.md §12 except the energy balance, with the modes the caller passes
+    /// All outputs of docs/oleostrut.md §12 except the energy balance, with the modes the caller passes
     /// (at a communication point: the restart modes). Outside the gas law's domain the force
     /// outputs are NaN.
     pub fn outputs(&self, t: f64, x: &[f64; N_STATES], modes: u32) -> Outputs {
