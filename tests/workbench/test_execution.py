@@ -13,9 +13,6 @@ import pytest
 
 from oleostrut.workbench import certify, execution
 
-#: Columns that depend on where and how fast a case ran, not on its result.
-VOLATILE = {"elapsed", "worker_pid"}
-
 
 def cases_of(matrix, n_temps=6):
     """The quick matrix at more temperatures: 2 x 2 x n_temps cases."""
@@ -29,6 +26,8 @@ def local_rows(runner, cases):
 
 
 def same(table, expected):
+    """Every row has exactly the values of the in-process run (the columns of where and how fast
+    it ran, which ``certify.evaluate`` does not return, are not compared)."""
     rows = table.to_pylist()
     assert [r["id"] for r in rows] == list(expected)
     for r in rows:
@@ -44,8 +43,11 @@ def test_external_scheduler(cluster, runner, fmu_path, quick_matrix, tmp_path):
         cluster.client, cases, fmu_path, str(tmp_path), batch_size=2, progress=False
     )
     same(table, local_rows(runner, cases))
-    # Both workers took part, and each kept one FMU instance for all its cases.
+    # Both workers took part, and each loaded the FMU once and reused its instance for all its
+    # cases (fmi2Reset between runs).
     assert set(table.column("worker_pid").to_pylist()) == cluster.worker_pids()
+    assert set(table.column("fmu_loads").to_pylist()) == {1}
+    assert min(table.column("runs").to_pylist()) >= 4
 
 
 def test_kill_worker_mid_sweep(cluster, runner, fmu_path, quick_matrix, tmp_path):

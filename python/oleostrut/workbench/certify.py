@@ -89,7 +89,12 @@ def evaluate(runner, case) -> dict:
         "pass_limit": bool(pass_limit),
         "pass_reserve": bool(pass_reserve),
         "passed": bool(pass_limit and pass_reserve),
-        "margin": min(lf_margin / c.limit_load_factor, limit_stroke_margin, reserve_margin),
+        # The smallest margin as a fraction: of the load-factor limit, of the usable stroke.
+        "margin": min(
+            lf_margin / c.limit_load_factor,
+            limit_stroke_margin / runner.defaults["strut.stroke_max"],
+            reserve_margin / runner.defaults["strut.stroke_max"],
+        ),
     }
 
 

@@ -42,6 +42,7 @@ EVALUATORS = {
 
 _RUNNERS: dict = {}
 _LOCK = threading.Lock()
+_LOADS = [0]  # FMU loads (extract + instantiate) in this process
 
 
 class FmuBlob:
@@ -66,6 +67,7 @@ def runner(blob: FmuBlob):
                     f.write(blob.data)
                 os.replace(path + ".tmp", path)
             r = _RUNNERS[blob.key] = DropRunner(path)
+            _LOADS[0] += 1
         return r
 
 
@@ -101,6 +103,7 @@ def run_batch(cases, blob: FmuBlob) -> list[dict]:
             runs=r.runs - runs0,
             elapsed=time.perf_counter() - t0,
             worker_pid=os.getpid(),
+            fmu_loads=_LOADS[0],
         )
         rows.append(row)
     return rows
