@@ -138,6 +138,19 @@ def main(argv=None) -> int:
     except (OSError, ValueError) as e:
         print(f"oleostrut certify: {e}", file=sys.stderr)
         return 2
+    missing = sorted(
+        {
+            c.scenario
+            for c in matrix.airframe
+            if not os.path.isfile(os.path.join(c.ssp_dir, c.scenario + ".ssp"))
+        }
+    )
+    if missing:
+        matrix.warnings.append(
+            f"airframe cases left out: no package for {', '.join(missing)} in target/ssp "
+            "(build them with: oleostrut ssp, or bash scripts/cosim.sh)"
+        )
+        matrix.airframe = [c for c in matrix.airframe if c.scenario not in missing]
     for w in matrix.warnings:
         print(f"warning: {w}", file=sys.stderr)
     fmu_path = os.environ.get("OLEOSTRUT_FMU") if args.fmu == paths.DEFAULT_FMU else None
