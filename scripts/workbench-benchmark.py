@@ -73,13 +73,19 @@ def main():
     certs = cases.load(cases.builtin("default")).cases
     c1 = run(args.fmu, certs, 1, 10, "certification cases (725 + 727)")
     c2 = run(args.fmu, certs, 2, 10, "certification cases (725 + 727)")
-    eff = r2 / (2 * r1)
+    # On 2 cores the scheduler and the client share the cores with the workers, so the light
+    # limit drops cannot show the workers' scaling; the heavier certification cases can. The
+    # projection takes one worker's rate per core and the certification cases' efficiency.
+    eff = c2 / (2 * c1)
     print(
-        f"scaling 1 -> 2 workers: {r2 / r1:.2f}x (parallel efficiency {eff:.2f}); "
-        f"certification {c2 / c1:.2f}x"
+        f"scaling 1 -> 2 workers: limit drops {r2 / r1:.2f}x, certification cases "
+        f"{c2 / c1:.2f}x (parallel efficiency {eff:.2f})"
     )
     for n in (4, 16, 64):
-        print(f"projection, {n} machines x 2 cores at that efficiency: {n * r2:9.0f} drops/s")
+        print(
+            f"projection, {n} machines x 2 cores: {n * 2 * r1 * eff:9.0f} limit drops/s, "
+            f"{n * 2 * c1 * eff:8.0f} certification cases/s (one client must take the rows)"
+        )
 
 
 if __name__ == "__main__":
