@@ -54,8 +54,9 @@ def test_kill_worker_mid_sweep(cluster, runner, fmu_path, quick_matrix, tmp_path
     cases = cases_of(quick_matrix)
     victim = cluster.workers[0]
 
-    def kill(n_done):
-        if n_done == 2 and victim.poll() is None:
+    def kill(n_done, rows):
+        # Once the victim has delivered a batch, with most of the sweep still to run.
+        if victim.pid in {r["worker_pid"] for r in rows} and victim.poll() is None:
             os.kill(victim.pid, signal.SIGKILL)
 
     table = execution.sweep(
@@ -63,6 +64,10 @@ def test_kill_worker_mid_sweep(cluster, runner, fmu_path, quick_matrix, tmp_path
         on_batch=kill,
     )  # fmt: skip
     assert victim.wait(timeout=10) == -signal.SIGKILL
+    # The victim had done part of the sweep; the survivor did the rest, the victim's lost task
+    # included.
+    pids = table.column("worker_pid").to_pylist()
+    assert victim.pid in pids and cluster.workers[1].pid in pids
     ids = table.column("id").to_pylist()
     assert len(ids) == len(set(ids)) == len(cases)
     same(table, local_rows(runner, cases))
@@ -79,8 +84,12 @@ def test_resume(cluster, runner, fmu_path, quick_matrix, tmp_path):
     first = execution.done_ids(os.path.join(out, "parts"))
     assert len(first) == 6
     ran = []
+
+    def count(n, rows):
+        ran.append(n)
+
     table = execution.sweep(
-        cluster.client, cases, fmu_path, out, batch_size=3, progress=False, on_batch=ran.append
+        cluster.client, cases, fmu_path, out, batch_size=3, progress=False, on_batch=count
     )
     assert len(ran) == 2  # only the two missing batches ran
     assert table.num_rows == len(cases)

@@ -250,7 +250,8 @@ def sweep(
 ) -> pa.Table:
     """Run the cases that ``out_dir/parts`` does not hold yet, a batch per task, and return the
     table of all ``cases`` (one row each, in their order). ``max_batches`` stops after that many
-    batches (an interrupted sweep, for tests); ``on_batch(n_done)`` is called after each batch."""
+    batches (an interrupted sweep, for tests); ``on_batch(n_done, rows)`` is called after each
+    batch is written."""
     from distributed import as_completed
 
     parts_dir = os.path.join(out_dir, "parts")
@@ -285,7 +286,7 @@ def sweep(
             if bar:
                 bar.update(len(rows))
             if on_batch:
-                on_batch(written)
+                on_batch(written, rows)
         if bar:
             bar.finish()
     table = read_parts(parts_dir, ids)
