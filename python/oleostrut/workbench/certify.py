@@ -169,7 +169,7 @@ def main(argv=None) -> int:
     try:
         n_workers = len(client.scheduler_info()["workers"])
         print(f"Dask: {n_workers} workers at {client.scheduler.address}")
-        print(f"dashboard: {dashboard}" if dashboard else "dashboard: none (bokeh not installed)")
+        print(f"dashboard: {dashboard}" if dashboard else "dashboard: none (no Bokeh)")
         table = execution.sweep(
             client, matrix.all_cases, fmu_path, args.out, args.batch_size, label="certify"
         )

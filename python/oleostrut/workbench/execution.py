@@ -140,7 +140,9 @@ def open_client(scheduler: str | None = None, workers: int | None = None, quiet=
         )
         client = Client(cluster)
     services = client.scheduler_info().get("services", {})
-    dashboard = client.dashboard_link if "dashboard" in services and has_bokeh else None
+    # A remote scheduler's own environment decides whether it serves a dashboard.
+    serves = "dashboard" in services and (has_bokeh or bool(scheduler))
+    dashboard = client.dashboard_link if serves else None
     return client, dashboard
 
 

@@ -355,7 +355,7 @@ def main(argv=None) -> int:
     results: dict = {}
     try:
         print(f"Dask: {len(client.scheduler_info()['workers'])} workers")
-        print(f"dashboard: {dashboard}" if dashboard else "dashboard: none (bokeh not installed)")
+        print(f"dashboard: {dashboard}" if dashboard else "dashboard: none (no Bokeh)")
         opts = dict(popsize=args.popsize, maxiter=args.maxiter, seed=args.seed)
         blob = execution.share_fmu(client, fmu_path)
         baseline = [
