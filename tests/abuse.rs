@@ -3,9 +3,10 @@
 //! 1.5, a second in the air, 10^6 communication steps in one run, and the one kind of state
 //! that is truly unrecoverable (a gas volume crushed by an input jump).
 //!
-//! Every case checks that each step completes (fmi2OK, or fmi2Warning when a stop is hit),
-//! that every output stays finite, that the stops engage where they should (and a warning is
-//! logged when they do), and that `energy.balance_error` (docs/oleostrut.md §7) stays small against the
+//! Every case checks that each step completes (fmi2OK; fmi2Warning only beyond a limit of
+//! validity of docs/oleostrut.md §16.3: a stop penetration beyond 1 % of s_max, a gas volume
+//! close to zero), that every output stays finite, that the stops engage where they should (a
+//! stop contact itself is an fmi2OK event; a warning is logged only beyond the limits), and that `energy.balance_error` (docs/oleostrut.md §7) stays small against the
 //! energy put in.
 
 mod master;
@@ -34,6 +35,8 @@ struct Trace {
     secondary_active: bool,
     steps_off_ground: usize,
     steps: usize,
+    /// Steps that returned fmi2Warning.
+    steps_warned: usize,
 }
 
 /// Steps with `h` until `until`, calling `inputs` before each step (to set inputs), and checks
@@ -46,7 +49,7 @@ fn run(f: &mut Fmu, until: f64, h: f64, mut inputs: impl FnMut(&mut Fmu)) -> Tra
     };
     while f.t < until - 0.5 * h {
         inputs(f);
-        f.advance(h);
+        tr.steps_warned += (f.advance(h) == WARNING) as usize;
         f.all_outputs_finite();
         let s = f.get(vr::STROKE);
         tr.max_stroke = tr.max_stroke.max(s);
@@ -87,9 +90,9 @@ fn double_stage_lands_at_up_to_10_m_s_without_bottoming() {
             tr.max_stroke
         );
         assert_eq!(tr.max_stop_force, 0.0, "v0 {v0}: bottomed");
-        assert!(!warned(&f, "bottoms"), "v0 {v0}: {:?}", f.warnings());
-        // The rebound hits the top-out stop: that is a limit too, and is reported.
-        assert!(warned(&f, "top-out"), "v0 {v0}: {:?}", f.warnings());
+        // The rebound hits the top-out stop: an event of the model, not a warning (§16.3).
+        assert!(f.warnings().is_empty(), "v0 {v0}: {:?}", f.warnings());
+        assert_eq!(tr.steps_warned, 0, "v0 {v0}");
         assert!(
             tr.max_balance_error < 1e-5 * e_in,
             "v0 {v0}: energy balance error {} J of {e_in} J",
@@ -116,9 +119,16 @@ fn single_stage_bottoms_at_7_and_10_m_s_and_the_stop_holds() {
             "v0 {v0}: stop force {}",
             tr.max_stop_force
         );
+        // Bottoming within 1 % of s_max (at most 2.5 mm here) is an event, not a warning.
         assert!(
-            warned(&f, "bottoms"),
-            "v0 {v0}: no bottoming warning: {:?}",
+            tr.max_stroke - S_MAX < 0.01 * S_MAX,
+            "v0 {v0}: penetration {} m, limit {} m",
+            tr.max_stroke - S_MAX,
+            0.01 * S_MAX
+        );
+        assert!(
+            f.warnings().is_empty() && tr.steps_warned == 0,
+            "v0 {v0}: {:?}",
             f.warnings()
         );
         assert!(
@@ -141,7 +151,12 @@ fn double_stage_bottoms_beyond_its_design_and_still_never_discards() {
             tr.max_stroke > S_MAX && tr.max_stroke < S_MAX + 0.02,
             "{tr:?}"
         );
-        assert!(warned(&f, "bottoms"), "v0 {v0}: {:?}", f.warnings());
+        // 3.5 mm and 9.8 mm deep: beyond 1 % of s_max, so those steps warn (§16.3).
+        assert!(
+            warned(&f, "bottoming stop penetration") && tr.steps_warned > 0,
+            "v0 {v0}: {:?}",
+            f.warnings()
+        );
         assert!(tr.max_balance_error < 1e-4 * e_in, "v0 {v0}: {tr:?}");
     }
 }
@@ -180,7 +195,12 @@ fn half_metre_road_step() {
     // The wheel is thrown up, the strut compresses hard (but not onto the stop: the double stage
     // absorbs it), rebounds onto the top-out stop, and the airframe ends up ~0.5 m higher.
     assert!(tr.max_stroke > 0.2 && tr.max_stroke < S_MAX, "{tr:?}");
-    assert!(warned(&f, "top-out"), "{:?}", f.warnings());
+    // The top-out contact of the rebound is an event (fmi2OK, §16.3), 0.23 mm deep.
+    assert!(
+        f.warnings().is_empty() && tr.steps_warned == 0,
+        "{:?}",
+        f.warnings()
+    );
     let rise = f.get(vr::UPPER_POSITION) - y0;
     assert!(rise > 0.4 && rise < 0.55, "the airframe rose by {rise} m");
     let s = f.get(vr::STROKE);
@@ -275,7 +295,12 @@ fn lift_fraction_one_and_a_half_lifts_the_gear_off() {
         s < 0.0 && s > -1e-3,
         "hanging on the top-out stop: stroke {s}"
     );
-    assert!(warned(&f, "top-out"), "{:?}", f.warnings());
+    // Hanging less than 1 mm deep in the top-out stop is within the stop law: no warning.
+    assert!(
+        f.warnings().is_empty() && tr.steps_warned == 0,
+        "{:?}",
+        f.warnings()
+    );
     assert!(
         tr.max_balance_error < 1e-5 * touchdown_energy(3.05),
         "{tr:?}"
@@ -382,7 +407,12 @@ fn only_a_crushed_gas_volume_is_discarded() {
         tr.max_stroke > S_MAX && tr.max_stroke < S_MAX + 0.02,
         "{tr:?}"
     );
-    assert!(warned(&f, "bottoms"), "{:?}", f.warnings());
+    // 7.4 mm into the compression stop, beyond 1 % of s_max: those steps warn (§16.3).
+    assert!(
+        warned(&f, "bottoming stop penetration") && tr.steps_warned > 0,
+        "{:?}",
+        f.warnings()
+    );
     assert!(f.get(vr::TIRE_DEFLECTION) > 1.0, "the tyre takes the drive");
 
     // A jump of the attachment position 0.8 m down within one communication point needs a

@@ -8,7 +8,6 @@ use fmi2_test_support::*;
 use oleostrut::strut::variables::vr;
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
-const WARNING: fmi2Status = fmi2Status_fmi2Warning;
 const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
 
@@ -108,11 +107,9 @@ impl Fmu {
         (0..n)
             .map(|k| {
                 let s = self.step(t0 + k as f64 * h, h);
-                assert!(
-                    s == OK || s == WARNING,
-                    "step {k}: {s} {:?}",
-                    self.log.texts()
-                );
+                // The status contract (docs/oleostrut.md §16.3): the physical events of these
+                // runs complete with fmi2OK.
+                assert!(s == OK, "step {k}: {s} {:?}", self.log.texts());
                 self.get(vr::STRUT_FORCE)
             })
             .collect()

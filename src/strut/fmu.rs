@@ -2,6 +2,7 @@
 //! input handling and energy bookkeeping, and the model's part of the FMU state.
 
 use std::borrow::Cow;
+use std::cell::Cell;
 use std::marker::PhantomData;
 
 use model_description::{BaseType, Causality, ModelInfo, Variable};
@@ -300,21 +301,94 @@ impl<I: Interface> StrutFmu<I> {
     }
 }
 
-fn describe(event: &Event) -> (&'static str, bool) {
+fn describe(event: &Event) -> &'static str {
     use super::dynamics::{BOTTOMING, CONTACT, STAGE2, TOP_OUT, TURBULENT};
     match (event.index, event.rising) {
-        (CONTACT, true) => ("tyre touchdown", false),
-        (CONTACT, false) => ("tyre lift-off", false),
-        (STAGE2, true) => ("break-over: secondary chamber opens", false),
-        (STAGE2, false) => ("secondary chamber closes", false),
-        (TOP_OUT, true) => ("strut reaches the top-out stop", true),
-        (TOP_OUT, false) => ("strut leaves the top-out stop", false),
-        (BOTTOMING, true) => ("strut bottoms on the compression stop", true),
-        (BOTTOMING, false) => ("strut leaves the compression stop", false),
-        (TURBULENT, true) => ("orifice flow becomes turbulent (Merritt switch)", false),
-        (TURBULENT, false) => ("orifice flow becomes laminar (Merritt switch)", false),
-        _ => ("unknown event", false),
+        (CONTACT, true) => "tyre touchdown",
+        (CONTACT, false) => "tyre lift-off",
+        (STAGE2, true) => "break-over: secondary chamber opens",
+        (STAGE2, false) => "secondary chamber closes",
+        (TOP_OUT, true) => "strut reaches the top-out stop",
+        (TOP_OUT, false) => "strut leaves the top-out stop",
+        (BOTTOMING, true) => "strut bottoms on the compression stop",
+        (BOTTOMING, false) => "strut leaves the compression stop",
+        (TURBULENT, true) => "orifice flow becomes turbulent (Merritt switch)",
+        (TURBULENT, false) => "orifice flow becomes laminar (Merritt switch)",
+        _ => "unknown event",
     }
+}
+
+/// A stop penetration beyond this fraction of s_max is outside what the stop law represents
+/// (docs/oleostrut.md §16.3): fmi2DoStep completes with fmi2Warning.
+pub const STOP_PENETRATION_LIMIT: f64 = 0.01;
+
+/// A bottoming penetration that leaves less than this fraction of the gas volume at full
+/// stroke is "gas volume close to zero" (docs/oleostrut.md §16.3): fmi2Warning.
+pub const GAS_VOLUME_LIMIT: f64 = 0.5;
+
+/// The strut system, watched: the deepest penetration of each end stop at the accepted points
+/// of the integration (step ends and located events) while that stop is engaged. The
+/// integrator calls `switching` only at accepted points, so a rejected trial step never
+/// counts; a step end past a surface the stop is not yet engaged at is excluded by the mode.
+struct Watched<'a, 'b> {
+    sys: &'a StrutSystem<'b>,
+    modes: Cell<u32>,
+    /// Deepest penetration (δ_T, δ_B) seen while engaged, m.
+    peak: Cell<[f64; 2]>,
+}
+
+impl HybridSystem<N_STATES, N_EVENTS> for Watched<'_, '_> {
+    fn derivative(
+        &self,
+        t: f64,
+        x: &[f64; N_STATES],
+        modes: u32,
+        dx: &mut [f64; N_STATES],
+    ) -> Result<(), crate::solver::OutOfDomain> {
+        self.sys.derivative(t, x, modes, dx)
+    }
+
+    fn switching(&self, t: f64, x: &[f64; N_STATES], g: &mut [f64; N_EVENTS]) {
+        use super::dynamics::{BOTTOMING, TOP_OUT};
+        self.sys.switching(t, x, g);
+        let (modes, mut peak) = (self.modes.get(), self.peak.get());
+        for (slot, index) in [TOP_OUT, BOTTOMING].into_iter().enumerate() {
+            if modes & (1 << index) != 0 && g[index] > peak[slot] {
+                peak[slot] = g[index];
+            }
+        }
+        self.peak.set(peak);
+    }
+}
+
+/// The limits of validity a step is checked against (docs/oleostrut.md §16.3): a message for each
+/// one the deepest penetrations `peak` = (δ_T, δ_B) of the step pass.
+fn validity_warnings(strut: &Strut, peak: [f64; 2]) -> Vec<String> {
+    let s_max = strut.params().stroke_max;
+    let limit = STOP_PENETRATION_LIMIT * s_max;
+    let mut out = Vec::new();
+    for (name, delta) in [("top-out", peak[0]), ("bottoming", peak[1])] {
+        if delta > limit {
+            out.push(format!(
+                "the {name} stop penetration reached {delta:.6} m, beyond {limit:.6} m \
+                 ({STOP_PENETRATION_LIMIT} s_max) that the stop law represents (stop force \
+                 about {:.4e} N): the result may be wrong",
+                strut.params().stop_stiffness * delta
+            ));
+        }
+    }
+    let gas = strut.gas();
+    if let Ok((_, v_full)) = gas.state(s_max, gas.stage2_at(s_max)) {
+        let v_min = v_full - strut.params().area_pneumatic * peak[1];
+        if peak[1] > 0.0 && v_min < GAS_VOLUME_LIMIT * v_full {
+            out.push(format!(
+                "the gas volume fell to {v_min:.6e} m3 on the bottoming stop, below \
+                 {GAS_VOLUME_LIMIT} of its {v_full:.6e} m3 at full stroke: the gas model is \
+                 outside its validity and the result may be wrong"
+            ));
+        }
+    }
+    out
 }
 
 impl<I: Interface> FmuModel for StrutFmu<I> {
@@ -429,18 +503,19 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
         };
         let mut t = self.time;
         let mut modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, t, &self.x);
-        let mut warned = false;
+        let watched = Watched {
+            sys: &sys,
+            modes: Cell::new(modes),
+            peak: Cell::new([0.0; 2]),
+        };
         let mut on_event = |e: Event| {
-            let (what, warn) = describe(&e);
-            if warn && e.time > self.start_time {
-                warned = true;
-                log.warning(&format!("t = {:.9} s: {what}", e.time));
-            } else {
-                log.event(&format!("t = {:.9} s: {what}", e.time));
-            }
+            log.event(&format!("t = {:.9} s: {}", e.time, describe(&e)));
+            let bit = 1 << e.index;
+            let m = watched.modes.get();
+            watched.modes.set(if e.rising { m | bit } else { m & !bit });
         };
         let result = self.integrator.advance(
-            &sys,
+            &watched,
             &tolerances,
             &mut t,
             &mut self.x,
@@ -448,6 +523,14 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
             t_end,
             &mut on_event,
         );
+        let warnings = validity_warnings(&strut, watched.peak.get());
+        for w in &warnings {
+            log.warning(&format!(
+                "fmi2DoStep from t = {} s to {t} s: {w}",
+                self.time
+            ));
+        }
+        let warned = !warnings.is_empty();
         // The inputs now hold their extrapolated values at the time reached, so that outputs
         // read before the master sets new inputs belong to the integrated state (a master that
         // reads first and transfers afterwards, as some Jacobi masters do, sees no spurious

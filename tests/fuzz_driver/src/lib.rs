@@ -748,8 +748,8 @@ impl<'a> Driver<'a> {
             "{function} returned {status} without a message in {}",
             CATEGORIES[category]
         );
-        // Warnings of a step describe the event ("t = ...: strut bottoms ..."); other messages
-        // name the function.
+        // Warnings of a step name the function too ("fmi2DoStep from t = ...: the bottoming
+        // stop penetration ..."), but are only required to be logged (docs/oleostrut.md §16.3).
         if status != WARNING {
             check!(
                 self,
