@@ -33,6 +33,9 @@ pub struct Instance<M: FmuModel> {
     model: M,
     /// Variable index by value reference.
     by_reference: Vec<Option<usize>>,
+    /// The stopTime of fmi2SetupExperiment, if the master defined one: fmi2DoStep refuses a
+    /// step past it (docs/oleostrut.md §16.2). Part of the FMU state.
+    stop_time: Option<f64>,
 }
 
 type CallResult = Result<fmi2Status, String>;
@@ -296,6 +299,7 @@ pub unsafe fn instantiate<M: FmuModel + Clone>(
                 phase: Phase::Instantiated,
                 model,
                 by_reference,
+                stop_time: None,
             };
             Box::into_raw(Box::new(inst)) as fmi2Component
         }
@@ -360,6 +364,7 @@ pub unsafe fn setup_experiment<M: FmuModel + Clone>(
             ));
         }
         inst.model.setup_experiment(tolerance, start_time)?;
+        inst.stop_time = (stop_time_defined != 0).then_some(stop_time);
         Ok(OK)
     })
 }
@@ -410,6 +415,7 @@ pub unsafe fn reset<M: FmuModel + Clone>(c: fmi2Component) -> fmi2Status {
     call::<M>(c, "fmi2Reset", phase::RESET, |inst| {
         inst.model = M::new();
         inst.phase = Phase::Instantiated;
+        inst.stop_time = None;
         Ok(OK)
     })
 }
@@ -571,7 +577,7 @@ pub unsafe fn set_string<M: FmuModel + Clone>(
 }
 
 fn snapshot_of<M: FmuModel + Clone>(inst: &Instance<M>) -> Vec<u8> {
-    snapshot::encode(M::GUID, inst.phase, &inst.model.save())
+    snapshot::encode(M::GUID, inst.phase, inst.stop_time, &inst.model.save())
 }
 
 /// # Safety
@@ -603,9 +609,9 @@ pub unsafe fn get_fmu_state<M: FmuModel + Clone>(
 }
 
 /// Decodes a snapshot and rebuilds the model, or explains why not.
-fn restore<M: FmuModel + Clone>(bytes: &[u8]) -> Result<(Phase, M), String> {
-    let (phase, payload) = snapshot::decode(bytes, M::GUID)?;
-    Ok((phase, M::restore(payload)?))
+fn restore<M: FmuModel + Clone>(bytes: &[u8]) -> Result<(Phase, Option<f64>, M), String> {
+    let (phase, stop_time, payload) = snapshot::decode(bytes, M::GUID)?;
+    Ok((phase, stop_time, M::restore(payload)?))
 }
 
 /// # Safety
@@ -615,8 +621,9 @@ pub unsafe fn set_fmu_state<M: FmuModel + Clone>(
     state: fmi2FMUstate,
 ) -> fmi2Status {
     call::<M>(c, "fmi2SetFMUstate", phase::FMU_STATE, |inst| {
-        let (phase, model) = restore::<M>(&handle_ref::<M>(state)?.bytes)?;
+        let (phase, stop_time, model) = restore::<M>(&handle_ref::<M>(state)?.bytes)?;
         inst.phase = phase;
+        inst.stop_time = stop_time;
         inst.model = model;
         Ok(OK)
     })
@@ -829,6 +836,17 @@ pub unsafe fn do_step<M: FmuModel + Clone>(
             return Err(format!(
                 "communicationStepSize {h:e} is below the resolution of the time {t}"
             ));
+        }
+        // FMI 2.0 (fmi2SetupExperiment): past a defined stopTime the FMU must answer fmi2Error.
+        // The end of the step is compared with the tolerance of the communication point.
+        if let Some(stop) = inst.stop_time {
+            let end = t + h;
+            if end > stop && !same_time(end, stop) {
+                return Err(format!(
+                    "the step from {t} s by {h} s would end at {end} s, past the stopTime {stop} s \
+                     defined in fmi2SetupExperiment; nothing was changed"
+                ));
+            }
         }
         match inst.model.do_step(h, &inst.logger) {
             StepOutcome::Complete => Ok(OK),

@@ -1,8 +1,10 @@
 //! The portable, versioned FMU-state format.
 //!
 //! Layout, all integers little-endian: the magic `FMI2SNAP`, the format version (u16), the
-//! GUID (u32 length and UTF-8), the phase (u8), the model's payload (u32 length and bytes), and
-//! an FNV-1a-64 checksum of everything before it. A blob from another model (GUID), another
+//! GUID (u32 length and UTF-8), the phase (u8), the stop time (version 2: u8 1 and an f64 if
+//! the master defined one, u8 0 if not), the model's payload (u32 length and bytes), and an
+//! FNV-1a-64 checksum of everything before it. Version 1 (no stop time) is still read, as a
+//! state without a stop time. A blob from another model (GUID), another
 //! format version, truncated or altered bytes is refused with a message; the model then
 //! validates its own payload field by field.
 
@@ -10,7 +12,9 @@ use super::bytes::{ByteReader, ByteWriter};
 use super::Phase;
 
 pub const MAGIC: &[u8; 8] = b"FMI2SNAP";
-pub const FORMAT_VERSION: u16 = 1;
+pub const FORMAT_VERSION: u16 = 2;
+/// The oldest format version still read: 1 is version 2 without the stop time.
+pub const OLDEST_VERSION: u16 = 1;
 
 fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
@@ -18,20 +22,30 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
-pub fn encode(guid: &str, phase: Phase, payload: &[u8]) -> Vec<u8> {
+pub fn encode(guid: &str, phase: Phase, stop_time: Option<f64>, payload: &[u8]) -> Vec<u8> {
     let mut w = ByteWriter::new();
     w.bytes.extend_from_slice(MAGIC);
     w.u16(FORMAT_VERSION);
     w.blob(guid.as_bytes());
     w.u8(phase.to_byte());
+    match stop_time {
+        Some(t) => {
+            w.u8(1);
+            w.f64(t);
+        }
+        None => w.u8(0),
+    }
     w.blob(payload);
     let sum = fnv1a(&w.bytes);
     w.u64(sum);
     w.bytes
 }
 
-/// Checks the envelope and returns the phase and the model's payload.
-pub fn decode<'a>(bytes: &'a [u8], guid: &str) -> Result<(Phase, &'a [u8]), String> {
+/// What a snapshot holds besides the model's payload: the phase and the stop time.
+pub type Decoded<'a> = (Phase, Option<f64>, &'a [u8]);
+
+/// Checks the envelope and returns the phase, the stop time and the model's payload.
+pub fn decode<'a>(bytes: &'a [u8], guid: &str) -> Result<Decoded<'a>, String> {
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
         return Err("not an FMU state of this FMU (bad magic number)".into());
     }
@@ -41,9 +55,10 @@ pub fn decode<'a>(bytes: &'a [u8], guid: &str) -> Result<(Phase, &'a [u8]), Stri
     let (body, sum) = bytes.split_at(bytes.len() - 8);
     let mut r = ByteReader::new(&body[MAGIC.len()..]);
     let version = r.u16()?;
-    if version != FORMAT_VERSION {
+    if !(OLDEST_VERSION..=FORMAT_VERSION).contains(&version) {
         return Err(format!(
-            "FMU state format version {version} is not supported (expected {FORMAT_VERSION})"
+            "FMU state format version {version} is not supported (expected \
+             {OLDEST_VERSION} to {FORMAT_VERSION})"
         ));
     }
     let their_guid = r.blob()?;
@@ -54,6 +69,15 @@ pub fn decode<'a>(bytes: &'a [u8], guid: &str) -> Result<(Phase, &'a [u8]), Stri
         ));
     }
     let phase_byte = r.u8()?;
+    let stop_time = if version >= 2 {
+        match r.u8()? {
+            0 => None,
+            1 => Some(r.f64()?),
+            b => return Err(format!("invalid stop-time flag {b} in FMU state")),
+        }
+    } else {
+        None
+    };
     let payload = r.blob()?;
     r.finish()?;
     if fnv1a(body) != u64::from_le_bytes(sum.try_into().expect("8 bytes")) {
@@ -62,7 +86,10 @@ pub fn decode<'a>(bytes: &'a [u8], guid: &str) -> Result<(Phase, &'a [u8]), Stri
     let phase = Phase::from_byte(phase_byte)
         .filter(|p| *p != Phase::Fatal)
         .ok_or_else(|| format!("invalid phase {phase_byte} in FMU state"))?;
-    Ok((phase, payload))
+    if let Some(t) = stop_time.filter(|t| !t.is_finite()) {
+        return Err(format!("invalid stop time {t} in FMU state"));
+    }
+    Ok((phase, stop_time, payload))
 }
 
 /// What an `fmi2FMUstate` pointer points to.
@@ -102,11 +129,13 @@ mod tests {
 
     #[test]
     fn round_trip_and_refusals() {
-        let blob = encode("{guid}", Phase::StepComplete, &[1, 2, 3]);
+        let blob = encode("{guid}", Phase::StepComplete, Some(0.5), &[1, 2, 3]);
         assert_eq!(
             decode(&blob, "{guid}").unwrap(),
-            (Phase::StepComplete, &[1u8, 2, 3][..])
+            (Phase::StepComplete, Some(0.5), &[1u8, 2, 3][..])
         );
+        let without = encode("{guid}", Phase::StepComplete, None, &[1, 2, 3]);
+        assert_eq!(decode(&without, "{guid}").unwrap().1, None);
         assert!(decode(&blob, "{other}")
             .unwrap_err()
             .contains("another model"));
@@ -122,7 +151,24 @@ mod tests {
             assert!(decode(&flipped, "{guid}").is_err(), "bit flip {i} accepted");
         }
         let mut newer = blob.clone();
-        newer[8] = 2;
+        newer[8] = 3;
         assert!(decode(&newer, "{guid}").unwrap_err().contains("version"));
+    }
+
+    /// A version-1 blob (before the stop time was kept) is read as a state without one.
+    #[test]
+    fn version_1_is_read_without_a_stop_time() {
+        let mut w = ByteWriter::new();
+        w.bytes.extend_from_slice(MAGIC);
+        w.u16(1);
+        w.blob(b"{guid}");
+        w.u8(Phase::StepComplete.to_byte());
+        w.blob(&[7, 8]);
+        let sum = fnv1a(&w.bytes);
+        w.u64(sum);
+        assert_eq!(
+            decode(&w.bytes, "{guid}").unwrap(),
+            (Phase::StepComplete, None, &[7u8, 8][..])
+        );
     }
 }
