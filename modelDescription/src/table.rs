@@ -13,8 +13,9 @@ pub struct ModelInfo {
     pub units: &'static [Unit],
     pub type_definitions: &'static [EnumerationType],
     pub default_experiment: DefaultExperiment,
-    /// The knowns (parameters and inputs) the initial state is computed from.
-    pub initial_state_knowns: &'static [&'static str],
+    /// The knowns (parameters and inputs) the initial state is computed from, in groups (as in
+    /// `Dependencies::parameters`), so that a table names a group of parameters once.
+    pub initial_state_knowns: &'static [&'static [&'static str]],
     pub capabilities: Capabilities,
 }
 
@@ -35,6 +36,20 @@ pub struct Capabilities {
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
     pub can_be_instantiated_only_once_per_process: bool,
+}
+
+impl Capabilities {
+    /// Every capability the model-free export layer implements and tests: variable
+    /// communication step sizes, input interpolation (first output derivatives), getting,
+    /// setting and serializing the FMU state, any number of instances per process.
+    pub const FULL: Capabilities = Capabilities {
+        can_handle_variable_communication_step_size: true,
+        can_interpolate_inputs: true,
+        max_output_derivative_order: 1,
+        can_get_and_set_fmu_state: true,
+        can_serialize_fmu_state: true,
+        can_be_instantiated_only_once_per_process: false,
+    };
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -165,23 +180,47 @@ impl Kind {
     }
 }
 
+/// Which declared bound [`Variable::bound`] sets.
+#[derive(Clone, Copy)]
+enum Bound {
+    Min,
+    Max,
+}
+
 /// `const` builders, so that a model's table reads as one line per variable.
 impl Variable {
     /// Declared minimum of a Real or Integer (an Integer's is `value` truncated).
-    pub const fn min(mut self, value: f64) -> Self {
-        match self.kind {
-            Kind::Real { ref mut min, .. } => *min = Some(value),
-            Kind::Integer { ref mut min, .. } => *min = Some(value as i32),
-            _ => {}
-        }
-        self
+    pub const fn min(self, value: f64) -> Self {
+        self.bound(Bound::Min, value)
     }
 
     /// Declared maximum of a Real or Integer (an Integer's is `value` truncated).
-    pub const fn max(mut self, value: f64) -> Self {
+    pub const fn max(self, value: f64) -> Self {
+        self.bound(Bound::Max, value)
+    }
+
+    const fn bound(mut self, which: Bound, value: f64) -> Self {
         match self.kind {
-            Kind::Real { ref mut max, .. } => *max = Some(value),
-            Kind::Integer { ref mut max, .. } => *max = Some(value as i32),
+            Kind::Real {
+                ref mut min,
+                ref mut max,
+                ..
+            } => {
+                *(match which {
+                    Bound::Min => min,
+                    Bound::Max => max,
+                }) = Some(value)
+            }
+            Kind::Integer {
+                ref mut min,
+                ref mut max,
+                ..
+            } => {
+                *(match which {
+                    Bound::Min => min,
+                    Bound::Max => max,
+                }) = Some(value as i32)
+            }
             _ => {}
         }
         self
@@ -347,7 +386,7 @@ pub fn initial_dependencies(info: &ModelInfo, deps: &Dependencies) -> Vec<&'stat
         .copied()
         .collect();
     if deps.state {
-        names.extend_from_slice(info.initial_state_knowns);
+        names.extend(info.initial_state_knowns.iter().copied().flatten());
     }
     names.sort_unstable();
     names.dedup();
@@ -445,10 +484,32 @@ pub mod build {
 /// The FMI 2.0 standard log category names, shared by the variable tables (which declare them
 /// with model-specific descriptions) and the export layer (which logs under them).
 pub mod log_category {
+    use super::LogCategory;
+
     pub const EVENTS: &str = "logEvents";
     pub const WARNING: &str = "logStatusWarning";
     pub const DISCARD: &str = "logStatusDiscard";
     pub const ERROR: &str = "logStatusError";
     pub const FATAL: &str = "logStatusFatal";
     pub const ALL: &str = "logAll";
+
+    /// The six categories, in this order, with the model's own descriptions of the first three;
+    /// errors, fatal failures and "all" mean the same in every model the export layer serves.
+    pub const fn categories(
+        events: &'static str,
+        warning: &'static str,
+        discard: &'static str,
+    ) -> [LogCategory; 6] {
+        const fn category(name: &'static str, description: &'static str) -> LogCategory {
+            LogCategory { name, description }
+        }
+        [
+            category(EVENTS, events),
+            category(WARNING, warning),
+            category(DISCARD, discard),
+            category(ERROR, "errors: bad arguments, call sequence, parameters"),
+            category(FATAL, "internal failures; the instance must be freed"),
+            category(ALL, "all of the above"),
+        ]
+    }
 }

@@ -1127,15 +1127,8 @@ mod tests {
             tolerance: 1e-6,
             step_size: 1e-3,
         },
-        initial_state_knowns: &["p", "mode"],
-        capabilities: Capabilities {
-            can_handle_variable_communication_step_size: true,
-            can_interpolate_inputs: true,
-            max_output_derivative_order: 1,
-            can_get_and_set_fmu_state: true,
-            can_serialize_fmu_state: true,
-            can_be_instantiated_only_once_per_process: false,
-        },
+        initial_state_knowns: &[&["p", "mode"]],
+        capabilities: Capabilities::FULL,
     };
 
     const fn var(
@@ -1438,7 +1431,7 @@ mod tests {
         nan[1].kind = real(Some(f64::NAN), "1", "");
         assert!(generate(&INFO, &nan).is_err());
         let info = ModelInfo {
-            initial_state_knowns: &["y"],
+            initial_state_knowns: &[&["y"]],
             ..INFO
         };
         assert!(generate(&info, VARS).unwrap_err().contains("not a known"));

@@ -210,6 +210,8 @@ fn outputs_depend_on_no_input_they_do_not_declare() {
     assert!(MODEL_INFO
         .initial_state_knowns
         .iter()
+        .copied()
+        .flatten()
         .all(|k| VARIABLES.iter().any(|v| v.name == *k)));
 }
 

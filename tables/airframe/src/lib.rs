@@ -11,7 +11,7 @@
 use model_description::build::{display_unit as du, parameter as param, real, unit};
 use model_description::log_category;
 use model_description::{
-    Capabilities, Causality, DefaultExperiment, LogCategory, ModelInfo, Unit, Variability, Variable,
+    Capabilities, Causality, DefaultExperiment, ModelInfo, Unit, Variability, Variable,
 };
 
 /// Number of gear attachment points.
@@ -97,16 +97,14 @@ const HEAVE_PARAMETERS: &[&str] = &["mass", "gravity", "lift_fraction"];
 const WEIGHT: &[&str] = &["mass", "gravity"];
 const MASSES: &[&str] = &["mass", "inertia.pitch", "inertia.roll"];
 const POTENTIAL: &[&str] = &["mass", "gravity", "lift_fraction"];
-const INITIAL_HEAVE: &[&str] = &[
-    "initial.clearance",
-    "initial.pitch.angle",
-    "initial.roll.angle",
-    "gear[1].x",
-    "gear[1].y",
-    "gear[2].x",
-    "gear[2].y",
-    "gear[3].x",
-    "gear[3].y",
+/// What the initial heave is computed from: the clearance, the initial attitude, the geometry.
+const INITIAL_HEAVE: &[&[&str]] = &[
+    &[
+        "initial.clearance",
+        "initial.pitch.angle",
+        "initial.roll.angle",
+    ],
+    GEAR_GEOMETRY,
 ];
 
 pub const MODEL_INFO: ModelInfo = ModelInfo {
@@ -119,32 +117,11 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
     copyright: "OleoStrut developers",
     license: "MIT OR Apache-2.0",
     generation_tool: concat!("airframe ", env!("CARGO_PKG_VERSION"), " (Rust)"),
-    log_categories: &[
-        LogCategory {
-            name: log_category::EVENTS,
-            description: "initialization and step information",
-        },
-        LogCategory {
-            name: log_category::WARNING,
-            description: "warnings",
-        },
-        LogCategory {
-            name: log_category::DISCARD,
-            description: "steps that could not be completed (attitude beyond the small-angle limit)",
-        },
-        LogCategory {
-            name: log_category::ERROR,
-            description: "errors: bad arguments, call sequence, parameters",
-        },
-        LogCategory {
-            name: log_category::FATAL,
-            description: "internal failures; the instance must be freed",
-        },
-        LogCategory {
-            name: log_category::ALL,
-            description: "all of the above",
-        },
-    ],
+    log_categories: &log_category::categories(
+        "initialization and step information",
+        "warnings",
+        "steps that could not be completed (attitude beyond the small-angle limit)",
+    ),
     units: UNITS,
     type_definitions: &[],
     default_experiment: DefaultExperiment {
@@ -154,27 +131,17 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
         step_size: 1e-3,
     },
     initial_state_knowns: &[
-        "initial.sink_speed",
-        "initial.clearance",
-        "initial.pitch.angle",
-        "initial.pitch.rate",
-        "initial.roll.angle",
-        "initial.roll.rate",
-        "gear[1].x",
-        "gear[1].y",
-        "gear[2].x",
-        "gear[2].y",
-        "gear[3].x",
-        "gear[3].y",
+        &[
+            "initial.sink_speed",
+            "initial.clearance",
+            "initial.pitch.angle",
+            "initial.pitch.rate",
+            "initial.roll.angle",
+            "initial.roll.rate",
+        ],
+        GEAR_GEOMETRY,
     ],
-    capabilities: Capabilities {
-        can_handle_variable_communication_step_size: true,
-        can_interpolate_inputs: true,
-        max_output_derivative_order: 1,
-        can_get_and_set_fmu_state: true,
-        can_serialize_fmu_state: true,
-        can_be_instantiated_only_once_per_process: false,
-    },
+    capabilities: Capabilities::FULL,
 };
 
 const fn input(vr: u32, name: &'static str, description: &'static str) -> Variable {
@@ -219,38 +186,10 @@ const fn output(
 macro_rules! gear {
     ($i:literal, $x:expr, $y:expr, $what:literal) => {
         [
-            param(
-                vr::gear($i, vr::GEAR_X),
-                concat!("gear[", $i, "].x"),
-                "m",
-                "",
-                $x,
-                concat!(
-                    "Attachment point ",
-                    $i,
-                    " (",
-                    $what,
-                    "): longitudinal position x_",
-                    $i,
-                    " from the centre of gravity, forward positive"
-                ),
-            ),
-            param(
-                vr::gear($i, vr::GEAR_Y),
-                concat!("gear[", $i, "].y"),
-                "m",
-                "",
-                $y,
-                concat!(
-                    "Attachment point ",
-                    $i,
-                    " (",
-                    $what,
-                    "): lateral position y_",
-                    $i,
-                    " from the centre of gravity, starboard (right) positive"
-                ),
-            ),
+            gear!(@coordinate $i, GEAR_X, "x", $x, $what,
+                  "longitudinal position x_", "forward positive"),
+            gear!(@coordinate $i, GEAR_Y, "y", $y, $what,
+                  "lateral position y_", "starboard (right) positive"),
             input(
                 vr::gear($i, vr::GEAR_FORCE),
                 concat!("gear[", $i, "].force"),
@@ -262,41 +201,42 @@ macro_rules! gear {
                     " on the airframe, upward positive (connect OleoStrut strut.force)"
                 ),
             ),
-            output(
-                vr::gear($i, vr::GEAR_POSITION),
-                concat!("gear[", $i, "].position"),
-                "m",
-                "mm",
-                concat!(
-                    "Vertical position z_",
-                    $i,
-                    " = z + x_",
-                    $i,
-                    " theta - y_",
-                    $i,
-                    " phi of attachment point ",
-                    $i,
-                    " (connect to OleoStrut attachment.position)"
-                ),
-                &[],
-                &[&[concat!("gear[", $i, "].x"), concat!("gear[", $i, "].y")]],
-                true,
-            ),
-            output(
-                vr::gear($i, vr::GEAR_VELOCITY),
-                concat!("gear[", $i, "].velocity"),
-                "m/s",
-                "",
-                concat!(
-                    "Vertical velocity of attachment point ",
-                    $i,
-                    " (connect to OleoStrut attachment.velocity)"
-                ),
-                &[],
-                &[&[concat!("gear[", $i, "].x"), concat!("gear[", $i, "].y")]],
-                true,
-            ),
+            gear!(@motion $i, GEAR_POSITION, "position", "m", "mm", concat!(
+                "Vertical position z_", $i, " = z + x_", $i, " theta - y_", $i,
+                " phi of attachment point ", $i, " (connect to OleoStrut attachment.position)"
+            )),
+            gear!(@motion $i, GEAR_VELOCITY, "velocity", "m/s", "", concat!(
+                "Vertical velocity of attachment point ", $i,
+                " (connect to OleoStrut attachment.velocity)"
+            )),
         ]
+    };
+    // A coordinate parameter: `$position` and `$sense` frame the point's number in its description.
+    (@coordinate $i:literal, $field:ident, $axis:literal, $value:expr, $what:literal,
+     $position:literal, $sense:literal) => {
+        param(
+            vr::gear($i, vr::$field),
+            concat!("gear[", $i, "].", $axis),
+            "m",
+            "",
+            $value,
+            concat!("Attachment point ", $i, " (", $what, "): ", $position, $i,
+                    " from the centre of gravity, ", $sense),
+        )
+    };
+    // A vertical motion output of the point, computed from the state and the point's position.
+    (@motion $i:literal, $field:ident, $quantity:literal, $unit:literal, $display:literal,
+     $description:expr) => {
+        output(
+            vr::gear($i, vr::$field),
+            concat!("gear[", $i, "].", $quantity),
+            $unit,
+            $display,
+            $description,
+            &[],
+            &[&[concat!("gear[", $i, "].x"), concat!("gear[", $i, "].y")]],
+            true,
+        )
     };
 }
 
@@ -339,5 +279,5 @@ pub const VARIABLES: &[Variable] = &[
     output(vr::ENERGY_GEAR_WORK, "energy.gear_work", "J", "kJ", "Work done by the gear forces on the airframe since the start", &[], &[], true),
     output(vr::ENERGY_BALANCE_ERROR, "energy.balance_error", "J", "", "Residual of the energy balance: change of kinetic and potential energy minus gear work (round-off level)", &[], &[MASSES], true),
     real(vr::INITIAL_HEAVE, "initial.heave", Causality::CalculatedParameter, Variability::Fixed, "m", "mm", None,
-         "Initial heave z_0 = clearance - min_i (x_i theta_0 - y_i phi_0)").depends(&[], &[INITIAL_HEAVE], false),
+         "Initial heave z_0 = clearance - min_i (x_i theta_0 - y_i phi_0)").depends(&[], INITIAL_HEAVE, false),
 ];

@@ -19,8 +19,8 @@ pub use model_description;
 use model_description::build::{display_unit as du, parameter as param, real, unit};
 use model_description::log_category;
 use model_description::{
-    Capabilities, Causality, DefaultExperiment, EnumerationType, Initial, Kind, LogCategory,
-    ModelInfo, Parameter, ParameterValue, Unit, Variability, Variable,
+    Capabilities, Causality, DefaultExperiment, EnumerationType, Initial, Kind, ModelInfo,
+    Parameter, ParameterValue, Unit, Variability, Variable,
 };
 
 /// Declares the parameters once. Each row `VR = value reference => field: variable bounds;`
@@ -278,32 +278,11 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
     copyright: "OleoStrut developers",
     license: "MIT OR Apache-2.0",
     generation_tool: concat!("oleostrut ", env!("CARGO_PKG_VERSION"), " (Rust)"),
-    log_categories: &[
-        LogCategory {
-            name: log_category::EVENTS,
-            description: "switching events: touchdown, lift-off, stops, break-over, Merritt regime",
-        },
-        LogCategory {
-            name: log_category::WARNING,
-            description: "warnings, e.g. the strut hitting a stop",
-        },
-        LogCategory {
-            name: log_category::DISCARD,
-            description: "steps that could not be completed",
-        },
-        LogCategory {
-            name: log_category::ERROR,
-            description: "errors: bad arguments, call sequence, parameters",
-        },
-        LogCategory {
-            name: log_category::FATAL,
-            description: "internal failures; the instance must be freed",
-        },
-        LogCategory {
-            name: log_category::ALL,
-            description: "all of the above",
-        },
-    ],
+    log_categories: &log_category::categories(
+        "switching events: touchdown, lift-off, stops, break-over, Merritt regime",
+        "warnings, e.g. the strut hitting a stop",
+        "steps that could not be completed",
+    ),
     units: UNITS,
     type_definitions: TYPE_DEFINITIONS,
     default_experiment: DefaultExperiment {
@@ -313,35 +292,20 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
         step_size: 1e-3,
     },
     initial_state_knowns: &[
-        "coupling",
-        "initial.condition",
-        "initial.sink_speed",
-        "lift_fraction",
-        "gravity",
-        "upper.mass",
-        "lower.mass",
-        "ambient_pressure",
-        "strut.area_pneumatic",
-        "gas.polytropic_exponent",
-        "gas.primary.volume",
-        "gas.primary.pressure",
-        "gas.secondary.volume",
-        "gas.secondary.pressure",
-        "strut.stroke_max",
-        "stop.stiffness",
-        "tire.stiffness",
-        "road.height",
-        "attachment.position",
-        "attachment.velocity",
+        &[
+            "coupling",
+            "initial.condition",
+            "initial.sink_speed",
+            "lift_fraction",
+            "gravity",
+            "upper.mass",
+            "lower.mass",
+        ],
+        GAS,
+        &["strut.stroke_max", "stop.stiffness", "tire.stiffness"],
+        &["road.height", "attachment.position", "attachment.velocity"],
     ],
-    capabilities: Capabilities {
-        can_handle_variable_communication_step_size: true,
-        can_interpolate_inputs: true,
-        max_output_derivative_order: 1,
-        can_get_and_set_fmu_state: true,
-        can_serialize_fmu_state: true,
-        can_be_instantiated_only_once_per_process: false,
-    },
+    capabilities: Capabilities::FULL,
 };
 
 const fn input(
