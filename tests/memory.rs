@@ -73,13 +73,8 @@ fn cycle(k: usize) {
     unsafe {
         let mut s: fmi2FMUstate = ptr::null_mut();
         assert_eq!(lib().fmi2GetFMUstate(f.c, &mut s), OK);
-        let mut n = 0;
-        assert_eq!(lib().fmi2SerializedFMUstateSize(f.c, s, &mut n), OK);
-        let mut bytes = vec![0u8; n];
-        assert_eq!(
-            lib().fmi2SerializeFMUstate(f.c, s, bytes.as_mut_ptr() as *mut fmi2Byte, n),
-            OK
-        );
+        let bytes = serialize_state(lib(), f.c, s);
+        let n = bytes.len();
         let mut copy: fmi2FMUstate = ptr::null_mut();
         let p = bytes.as_ptr() as *const fmi2Byte;
         assert_eq!(lib().fmi2DeSerializeFMUstate(f.c, p, n, &mut copy), OK);

@@ -4,7 +4,6 @@
 //! tested in depth through OleoStrut in tests/c_api.rs of the workspace root.)
 
 use std::ptr;
-use std::sync::OnceLock;
 
 use airframe::variables::{vr, MODEL_INFO, VARIABLES};
 use fmi2_test_support::*;
@@ -14,8 +13,7 @@ const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
 
 fn lib() -> &'static Fmi2Binding {
-    static LIB: OnceLock<Fmi2Binding> = OnceLock::new();
-    LIB.get_or_init(|| load("airframe"))
+    loaded("airframe")
 }
 
 struct Fmu {
@@ -27,18 +25,7 @@ impl Fmu {
     fn try_new(guid: &str) -> Result<Fmu, Box<Log>> {
         let log = Box::new(Log::default());
         let functions = callbacks(&log);
-        let (name, guid) = (c("airframe"), c(guid));
-        let comp = unsafe {
-            lib().fmi2Instantiate(
-                name.as_ptr(),
-                fmi2Type_fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &functions,
-                0,
-                0,
-            )
-        };
+        let comp = instantiate(lib(), "airframe", guid, &functions);
         if comp.is_null() {
             Err(log)
         } else {
@@ -62,6 +49,20 @@ impl Fmu {
             assert_eq!(lib().fmi2EnterInitializationMode(self.c), OK);
             lib().fmi2ExitInitializationMode(self.c)
         }
+    }
+    /// A new instance with one parameter set, and the status of its initialization.
+    fn initialized_with(r: u32, v: f64) -> (Fmu, fmi2Status) {
+        let f = Fmu::new();
+        assert_eq!(f.set(r, v), OK);
+        let status = f.init();
+        (f, status)
+    }
+    /// `fmi2DeSerializeFMUstate` of `bytes`: the status and the state it made.
+    fn deserialize(&self, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
+        let mut state: fmi2FMUstate = ptr::null_mut();
+        let p = bytes.as_ptr() as *const fmi2Byte;
+        let status = unsafe { lib().fmi2DeSerializeFMUstate(self.c, p, bytes.len(), &mut state) };
+        (status, state)
     }
     fn step(&self, t: f64, h: f64) -> fmi2Status {
         unsafe { lib().fmi2DoStep(self.c, t, h, 1) }
@@ -97,9 +98,8 @@ fn wrong_guid_is_refused() {
 
 #[test]
 fn a_step_is_the_exact_solution() {
-    let f = Fmu::new();
-    assert_eq!(f.set(vr::INITIAL_PITCH, 0.01), OK);
-    assert_eq!(f.init(), OK);
+    let (f, status) = Fmu::initialized_with(vr::INITIAL_PITCH, 0.01);
+    assert_eq!(status, OK);
     let forces = [1.0e4, 2.0e4, 3.0e4];
     for (i, &x) in forces.iter().enumerate() {
         assert_eq!(f.set(vr::gear(i + 1, vr::GEAR_FORCE), x), OK);
@@ -121,17 +121,15 @@ fn a_step_is_the_exact_solution() {
 
 #[test]
 fn impossible_parameters_name_the_parameter() {
-    let f = Fmu::new();
-    assert_eq!(f.set(vr::INERTIA_PITCH, 0.0), OK);
-    assert_eq!(f.init(), ERROR);
+    let (f, status) = Fmu::initialized_with(vr::INERTIA_PITCH, 0.0);
+    assert_eq!(status, ERROR);
     assert!(f.log.contains("inertia.pitch"), "{:?}", f.log.texts());
 }
 
 #[test]
 fn beyond_the_small_angle_limit_the_step_is_discarded() {
-    let f = Fmu::new();
-    assert_eq!(f.set(vr::INITIAL_ROLL_RATE, 1.0), OK);
-    assert_eq!(f.init(), OK);
+    let (f, status) = Fmu::initialized_with(vr::INITIAL_ROLL_RATE, 1.0);
+    assert_eq!(status, OK);
     assert_eq!(f.step(0.0, 0.3), OK);
     assert_eq!(f.step(0.3, 0.1), DISCARD);
     assert!(f.log.contains("small-angle"), "{:?}", f.log.texts());
@@ -159,46 +157,25 @@ fn serialized_state_continues_bit_for_bit_and_bad_blobs_are_refused() {
     assert_eq!(a.set(vr::gear(2, vr::GEAR_FORCE), 5e4), OK);
     assert_eq!(a.step(0.0, 0.01), OK);
     let mut state: fmi2FMUstate = ptr::null_mut();
-    let mut size = 0usize;
     let bytes = unsafe {
         assert_eq!(lib().fmi2GetFMUstate(a.c, &mut state), OK);
-        assert_eq!(lib().fmi2SerializedFMUstateSize(a.c, state, &mut size), OK);
-        let mut bytes = vec![0u8; size];
-        assert_eq!(
-            lib().fmi2SerializeFMUstate(a.c, state, bytes.as_mut_ptr() as *mut fmi2Byte, size),
-            OK
-        );
+        let bytes = serialize_state(lib(), a.c, state);
         assert_eq!(lib().fmi2FreeFMUstate(a.c, &mut state), OK);
         bytes
     };
+    let size = bytes.len();
     assert_eq!(a.step(0.01, 0.02), OK);
 
     let b = Fmu::new();
+    let (status, mut restored) = b.deserialize(&bytes[..size]);
+    assert_eq!(status, OK);
     unsafe {
-        let mut restored: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(
-            lib().fmi2DeSerializeFMUstate(
-                b.c,
-                bytes.as_ptr() as *const fmi2Byte,
-                size,
-                &mut restored
-            ),
-            OK
-        );
         assert_eq!(lib().fmi2SetFMUstate(b.c, restored), OK);
         assert_eq!(lib().fmi2FreeFMUstate(b.c, &mut restored), OK);
-        for cut in [0, 10, size / 2, size - 1] {
-            let mut bad: fmi2FMUstate = ptr::null_mut();
-            assert_eq!(
-                lib().fmi2DeSerializeFMUstate(
-                    b.c,
-                    bytes.as_ptr() as *const fmi2Byte,
-                    cut,
-                    &mut bad
-                ),
-                ERROR
-            );
-        }
+    }
+    for cut in [0, 10, size / 2, size - 1] {
+        let (status, _) = b.deserialize(&bytes[..cut]);
+        assert_eq!(status, ERROR, "the first {cut} of {size} bytes");
     }
     assert_eq!(b.step(0.01, 0.02), OK);
     for r in [

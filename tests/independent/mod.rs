@@ -20,7 +20,6 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::ptr;
 use std::sync::OnceLock;
 
 pub use fmi2_test_support::*;
@@ -284,18 +283,7 @@ impl Fmu {
     pub fn instantiate(name: &str) -> Fmu {
         let log = Box::new(Log::default());
         let functions = callbacks(&log);
-        let (cname, guid) = (c(name), c(&md().guid));
-        let comp = unsafe {
-            lib().fmi2Instantiate(
-                cname.as_ptr(),
-                fmi2Type_fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &functions,
-                0,
-                0,
-            )
-        };
+        let comp = instantiate(lib(), name, &md().guid, &functions);
         assert!(
             !comp.is_null(),
             "instantiate {name} with GUID {}: {:?}",
@@ -326,16 +314,7 @@ impl Fmu {
         if events {
             f.debug_logging(&["logEvents"]);
         }
-        let s = unsafe {
-            lib().fmi2SetupExperiment(
-                f.c,
-                tolerance.is_some() as i32,
-                tolerance.unwrap_or(0.0),
-                0.0,
-                0,
-                0.0,
-            )
-        };
+        let s = unsafe { setup_experiment(lib(), f.c, tolerance) };
         assert_eq!(s, OK, "setup experiment: {:?}", f.log.texts());
         assert_eq!(unsafe { lib().fmi2EnterInitializationMode(f.c) }, OK);
         for &(name, v) in settings {

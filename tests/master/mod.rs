@@ -5,7 +5,6 @@
 
 #![allow(dead_code)]
 
-use std::ptr;
 use std::sync::OnceLock;
 
 pub use fmi2_test_support::*;
@@ -36,18 +35,7 @@ impl Fmu {
     pub fn new(name: &str) -> Fmu {
         let log = Box::new(Log::default());
         let functions = callbacks(&log);
-        let (name, guid) = (c(name), c(oleostrut::GUID));
-        let c = unsafe {
-            lib().fmi2Instantiate(
-                name.as_ptr(),
-                fmi2Type_fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &functions,
-                0,
-                0,
-            )
-        };
+        let c = instantiate(lib(), name, oleostrut::GUID, &functions);
         assert!(!c.is_null(), "instantiate: {:?}", log.texts());
         Fmu { c, log, t: 0.0 }
     }
@@ -55,16 +43,7 @@ impl Fmu {
     /// Instantiated, experiment set up and in Initialization Mode.
     pub fn initializing(name: &str, tolerance: Option<f64>) -> Fmu {
         let f = Fmu::new(name);
-        let s = unsafe {
-            lib().fmi2SetupExperiment(
-                f.c,
-                tolerance.is_some() as i32,
-                tolerance.unwrap_or(0.0),
-                0.0,
-                0,
-                0.0,
-            )
-        };
+        let s = unsafe { setup_experiment(lib(), f.c, tolerance) };
         assert_eq!(s, OK);
         assert_eq!(unsafe { lib().fmi2EnterInitializationMode(f.c) }, OK);
         f

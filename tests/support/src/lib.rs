@@ -121,3 +121,73 @@ pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
 pub fn c(s: &str) -> CString {
     CString::new(s).unwrap()
 }
+
+/// `fmi2Instantiate` of a Co-Simulation instance as the tests' masters make it: no resource
+/// location, not visible, logging off. NULL when refused (the reason is in the log behind
+/// `functions`).
+pub fn instantiate(
+    lib: &Fmi2Binding,
+    name: &str,
+    guid: &str,
+    functions: &fmi2CallbackFunctions,
+) -> fmi2Component {
+    let (name, guid) = (c(name), c(guid));
+    // SAFETY: the strings and callbacks are valid for the call; FMI 2.0 copies what it keeps.
+    unsafe {
+        lib.fmi2Instantiate(
+            name.as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            functions,
+            0,
+            0,
+        )
+    }
+}
+
+/// `fmi2SetupExperiment` from time 0 with no stop time, declaring `tolerance` when it is given.
+///
+/// # Safety
+/// `c` must be a live instance of `lib`.
+pub unsafe fn setup_experiment(
+    lib: &Fmi2Binding,
+    c: fmi2Component,
+    tolerance: Option<f64>,
+) -> fmi2Status {
+    lib.fmi2SetupExperiment(
+        c,
+        tolerance.is_some() as i32,
+        tolerance.unwrap_or(0.0),
+        0.0,
+        0,
+        0.0,
+    )
+}
+
+/// The bytes of `fmi2SerializeFMUstate` for `state`, asserting that the size query and the
+/// serialization both return fmi2OK.
+///
+/// # Safety
+/// `c` must be a live instance of `lib` and `state` one of its FMU states.
+pub unsafe fn serialize_state(lib: &Fmi2Binding, c: fmi2Component, state: fmi2FMUstate) -> Vec<u8> {
+    let mut size = 0usize;
+    let ok = fmi2Status_fmi2OK;
+    assert_eq!(lib.fmi2SerializedFMUstateSize(c, state, &mut size), ok);
+    let mut bytes = vec![0u8; size];
+    let status = lib.fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr() as *mut fmi2Byte, size);
+    assert_eq!(status, ok, "fmi2SerializeFMUstate of {size} bytes");
+    bytes
+}
+
+/// The binary `name`, loaded once per process and kept (instances may outlive any scope).
+pub fn loaded(name: &str) -> &'static Fmi2Binding {
+    static LOADED: Mutex<Vec<(String, &'static Fmi2Binding)>> = Mutex::new(Vec::new());
+    let mut loaded = LOADED.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, binding)) = loaded.iter().find(|(n, _)| n == name) {
+        return binding;
+    }
+    let binding: &'static Fmi2Binding = Box::leak(Box::new(load(name)));
+    loaded.push((name.to_owned(), binding));
+    binding
+}
