@@ -41,6 +41,19 @@ fn held(settings: &[(&str, Value)]) -> (Fmu, Spec) {
     (f, Spec::with(settings))
 }
 
+/// The held model (see [`held`]) with the defaults, then with each change on its own:
+/// `(settings, model, spec)`, each started when the loop reaches it.
+fn each_change_held<'a>(
+    changes: &'a [(&'static str, Value)],
+) -> impl Iterator<Item = (Vec<(&'static str, Value)>, Fmu, Spec)> + 'a {
+    std::iter::once(vec![])
+        .chain(changes.iter().map(|&change| vec![change]))
+        .map(|settings| {
+            let (f, spec) = held(&settings);
+            (settings, f, spec)
+        })
+}
+
 /// Moves the held state to stroke `s`, stroke rate `sdot` and returns [`FORCES`].
 fn hold(f: &Fmu, spec: &Spec, s: f64, sdot: f64) -> Vec<f64> {
     f.set_many(
@@ -138,20 +151,17 @@ fn gas_law_follows_every_gas_parameter() {
 #[test]
 fn gas_stiffness_follows_the_gas_parameters() {
     let d = Spec::defaults();
-    let cases: Vec<Vec<(&str, Value)>> = vec![
-        vec![],
-        vec![("gas.polytropic_exponent", R(1.3))],
-        vec![("gas.secondary.volume", R(d.v20 * 1.3))],
-        vec![("gas.secondary.pressure", R(d.p20 * 1.15))],
-    ];
     let h = 1e-6;
-    for settings in &cases {
-        let (f, spec) = held(settings);
+    for (settings, f, spec) in each_change_held(&[
+        ("gas.polytropic_exponent", R(1.3)),
+        ("gas.secondary.volume", R(d.v20 * 1.3)),
+        ("gas.secondary.pressure", R(d.p20 * 1.15)),
+    ]) {
         for s in [0.05, 0.2] {
             let plus = hold(&f, &spec, s + h, 0.0)[2];
             let minus = hold(&f, &spec, s - h, 0.0)[2];
             assert_close(
-                &format!("{}: dF_g/ds at s = {s} m", label(settings)),
+                &format!("{}: dF_g/ds at s = {s} m", label(&settings)),
                 (plus - minus) / (2.0 * h),
                 spec.gas_stiffness(s),
                 0.0,
@@ -221,22 +231,19 @@ fn static_equilibrium_follows_weight_tyre_and_gas() {
 /// comparison tells them apart.
 #[test]
 fn orifice_force_follows_every_orifice_parameter() {
-    let cases: Vec<Vec<(&str, Value)>> = vec![
-        vec![],
-        vec![("oil.density", R(900.0))],
-        vec![("oil.kinematic_viscosity", R(4e-5))],
-        vec![("orifice.diameter", R(4.5e-3))],
-        vec![("orifice.length", R(0.02))],
-        vec![("orifice.length", R(0.0))],
-        vec![("orifice.count_compression", I(6))],
-        vec![("orifice.count_extension", I(2))],
-        vec![("strut.area_hydraulic", R(4e-3))],
-    ];
     let mut laminar_seen = 0;
     let mut turbulent_seen = 0;
-    for settings in &cases {
-        let (f, spec) = held(settings);
-        let what = label(settings);
+    for (settings, f, spec) in each_change_held(&[
+        ("oil.density", R(900.0)),
+        ("oil.kinematic_viscosity", R(4e-5)),
+        ("orifice.diameter", R(4.5e-3)),
+        ("orifice.length", R(0.02)),
+        ("orifice.length", R(0.0)),
+        ("orifice.count_compression", I(6)),
+        ("orifice.count_extension", I(2)),
+        ("strut.area_hydraulic", R(4e-3)),
+    ]) {
+        let what = label(&settings);
         for compression in [true, false] {
             let sign = if compression { 1.0 } else { -1.0 };
             let switch = spec.regime_switch_rate(compression);
@@ -293,13 +300,10 @@ fn orifice_force_follows_every_orifice_parameter() {
 /// Seal friction F_c tanh(ṡ/v_f) (§5.2): sign and size at held stroke rates.
 #[test]
 fn friction_force_follows_its_parameters() {
-    let cases: Vec<Vec<(&str, Value)>> = vec![
-        vec![],
-        vec![("friction.force", R(1000.0))],
-        vec![("friction.velocity_scale", R(0.01))],
-    ];
-    for settings in &cases {
-        let (f, spec) = held(settings);
+    for (settings, f, spec) in each_change_held(&[
+        ("friction.force", R(1000.0)),
+        ("friction.velocity_scale", R(0.01)),
+    ]) {
         for k in [-30.0, -3.0, -1.0, -0.3, 0.3, 1.0, 3.0, 30.0] {
             let sdot = k * spec.v_f;
             let out = hold(&f, &spec, 0.1, sdot);
@@ -307,7 +311,7 @@ fn friction_force_follows_its_parameters() {
             assert_close(
                 &format!(
                     "{}: strut.friction_force at ṡ = {sdot:e} m/s",
-                    label(settings)
+                    label(&settings)
                 ),
                 out[5],
                 want,
@@ -327,15 +331,12 @@ fn friction_force_follows_its_parameters() {
 /// End stops (§5.3) at held states, both stops, with and without the damper clip.
 #[test]
 fn stop_force_follows_its_parameters() {
-    let cases: Vec<Vec<(&str, Value)>> = vec![
-        vec![],
-        vec![("stop.stiffness", R(3e7))],
-        vec![("stop.damping", R(1e8))],
-        vec![("strut.stroke_max", R(0.25))],
-    ];
-    for settings in &cases {
-        let (f, spec) = held(settings);
-        let what = label(settings);
+    for (settings, f, spec) in each_change_held(&[
+        ("stop.stiffness", R(3e7)),
+        ("stop.damping", R(1e8)),
+        ("strut.stroke_max", R(0.25)),
+    ]) {
+        let what = label(&settings);
         for s in [
             -2e-4,
             -1e-5,
@@ -446,13 +447,9 @@ fn stops_when_driven_into_them() {
 /// Tyre force (§5.5) at held deflections and rates, and the clip that stops the damper pulling.
 #[test]
 fn tire_force_follows_stiffness_and_damping() {
-    let cases: Vec<Vec<(&str, Value)>> = vec![
-        vec![],
-        vec![("tire.stiffness", R(5e5))],
-        vec![("tire.damping", R(5000.0))],
-    ];
-    for settings in &cases {
-        let (f, spec) = held(settings);
+    for (settings, f, spec) in
+        each_change_held(&[("tire.stiffness", R(5e5)), ("tire.damping", R(5000.0))])
+    {
         for delta in [1e-3, 0.02] {
             for delta_dot in [-5.0, -0.5, 0.0, 1.0] {
                 f.set_many(
@@ -464,7 +461,7 @@ fn tire_force_follows_stiffness_and_damping() {
                 assert_close(
                     &format!(
                         "{}: tire.force at δ = {delta} m, δ̇ = {delta_dot} m/s",
-                        label(settings)
+                        label(&settings)
                     ),
                     got[1],
                     spec.tire_force(delta, delta_dot),

@@ -104,6 +104,32 @@ fn rows() -> Vec<(&'static str, Vec<Case>)> {
             ],
         )
     };
+    // Strictly positive, and refused at `empties`, where the gas volume would vanish inside the
+    // stroke.
+    let positive_within_gas_column = |name: &'static str, empties: f64| {
+        let (name, mut cases) = positive(name);
+        cases.push(case(
+            R(empties),
+            RefusedAtExit(&[
+                "gas.primary.volume",
+                "gas volume at full stroke",
+                "must be > 0",
+            ]),
+        ));
+        (name, cases)
+    };
+    // An enumeration of the items 1 and 2: 0 and 3 are refused at once with `refusal`.
+    let enumeration = |name: &'static str, refusal: &'static [&'static str]| {
+        (
+            name,
+            vec![
+                case(I(0), RefusedAtSet(refusal)),
+                case(I(3), RefusedAtSet(refusal)),
+                case(I(1), Accepted),
+                case(I(2), Accepted),
+            ],
+        )
+    };
     let v_end = start_of("gas.primary.volume") + start_of("gas.secondary.volume")
         - start_of("strut.area_pneumatic") * start_of("strut.stroke_max");
     let p10 = start_of("gas.primary.pressure");
@@ -114,39 +140,9 @@ fn rows() -> Vec<(&'static str, Vec<Case>)> {
         positive("lower.mass"),
         positive("tire.stiffness"),
         non_negative("tire.damping"),
-        (
-            "strut.stroke_max",
-            vec![
-                case(R(-1.0), RefusedAtSet(BELOW_MIN_0)),
-                case(R(0.0), RefusedAtExit(GT0)),
-                case(tiny("strut.stroke_max"), Accepted),
-                // Longer than the gas column: the gas volume would vanish inside the stroke.
-                case(
-                    R(0.33),
-                    RefusedAtExit(&[
-                        "gas.primary.volume",
-                        "gas volume at full stroke",
-                        "must be > 0",
-                    ]),
-                ),
-            ],
-        ),
-        (
-            "strut.area_pneumatic",
-            vec![
-                case(R(-1.0), RefusedAtSet(BELOW_MIN_0)),
-                case(R(0.0), RefusedAtExit(GT0)),
-                case(tiny("strut.area_pneumatic"), Accepted),
-                case(
-                    R(5.4e-3),
-                    RefusedAtExit(&[
-                        "gas.primary.volume",
-                        "gas volume at full stroke",
-                        "must be > 0",
-                    ]),
-                ),
-            ],
-        ),
+        // Longer than the gas column, or so wide that the stroke empties it.
+        positive_within_gas_column("strut.stroke_max", 0.33),
+        positive_within_gas_column("strut.area_pneumatic", 5.4e-3),
         positive("strut.area_hydraulic"),
         (
             "gas.polytropic_exponent",
@@ -239,35 +235,10 @@ fn rows() -> Vec<(&'static str, Vec<Case>)> {
         positive("friction.velocity_scale"),
         positive("stop.stiffness"),
         non_negative("stop.damping"),
-        (
-            "coupling",
-            vec![
-                case(
-                    I(0),
-                    RefusedAtSet(&["is not a value of enumeration CouplingMode"]),
-                ),
-                case(
-                    I(3),
-                    RefusedAtSet(&["is not a value of enumeration CouplingMode"]),
-                ),
-                case(I(1), Accepted),
-                case(I(2), Accepted),
-            ],
-        ),
-        (
+        enumeration("coupling", &["is not a value of enumeration CouplingMode"]),
+        enumeration(
             "initial.condition",
-            vec![
-                case(
-                    I(0),
-                    RefusedAtSet(&["is not a value of enumeration InitialCondition"]),
-                ),
-                case(
-                    I(3),
-                    RefusedAtSet(&["is not a value of enumeration InitialCondition"]),
-                ),
-                case(I(1), Accepted),
-                case(I(2), Accepted),
-            ],
+            &["is not a value of enumeration InitialCondition"],
         ),
         non_negative("initial.sink_speed"),
         (

@@ -15,6 +15,11 @@ fn with(p: Params, coupling: Coupling, ic: InitialCondition) -> Strut {
     })
 }
 
+/// The default parameters with this coupling and initial condition.
+fn defaults(coupling: Coupling, ic: InitialCondition) -> Strut {
+    with(Params::default(), coupling, ic)
+}
+
 fn derivative(sys: &StrutSystem, t: f64, x: &[f64; N_STATES]) -> ([f64; N_STATES], u32) {
     let mut g = [0.0; N_EVENTS];
     sys.switching(t, x, &mut g);
@@ -61,11 +66,7 @@ fn static_equilibrium_matches_section_8_1() {
 #[test]
 fn static_equilibrium_with_lift_and_road_offset() {
     for lift in [0.3, 2.0 / 3.0, 1.0, 1.01] {
-        let st = with(
-            Params::default(),
-            Coupling::Standalone,
-            InitialCondition::Static,
-        );
+        let st = defaults(Coupling::Standalone, InitialCondition::Static);
         let p = *st.params();
         let inputs = Inputs {
             road_height: 0.05,
@@ -98,11 +99,7 @@ fn static_equilibrium_with_lift_and_road_offset() {
 
 #[test]
 fn static_refused_when_the_lift_exceeds_the_gear_weight() {
-    let st = with(
-        Params::default(),
-        Coupling::Standalone,
-        InitialCondition::Static,
-    );
+    let st = defaults(Coupling::Standalone, InitialCondition::Static);
     let p = *st.params();
     let lift = (p.upper_mass + p.lower_mass) / p.upper_mass + 1e-12; // (1 − λ) M_U + M_L just below 0
     let e = initial_state(&st, lift, &Inputs::default()).unwrap_err();
@@ -159,11 +156,7 @@ fn touchdown_in_air_equilibrium() {
 
 #[test]
 fn attachment_touchdown() {
-    let st = with(
-        Params::default(),
-        Coupling::Attachment,
-        InitialCondition::Touchdown,
-    );
+    let st = defaults(Coupling::Attachment, InitialCondition::Touchdown);
     let inputs = Inputs {
         road_height: 0.01,
         road_rate: 0.0,
@@ -184,19 +177,11 @@ fn attachment_touchdown() {
 
 #[test]
 fn attachment_static_balances_the_wheel() {
-    let st = with(
-        Params::default(),
-        Coupling::Attachment,
-        InitialCondition::Static,
-    );
+    let st = defaults(Coupling::Attachment, InitialCondition::Static);
     let p = *st.params();
     let g = p.gravity;
     // The attachment held where the standalone static equilibrium puts y_U.
-    let standalone = with(
-        Params::default(),
-        Coupling::Standalone,
-        InitialCondition::Static,
-    );
+    let standalone = defaults(Coupling::Standalone, InitialCondition::Static);
     let xs = initial_state(&standalone, 0.0, &Inputs::default()).unwrap();
     let inputs = Inputs {
         attachment_position: xs[Y_U],
@@ -234,11 +219,7 @@ fn attachment_static_balances_the_wheel() {
 
 #[test]
 fn attachment_static_wheel_hangs_in_the_air() {
-    let st = with(
-        Params::default(),
-        Coupling::Attachment,
-        InitialCondition::Static,
-    );
+    let st = defaults(Coupling::Attachment, InitialCondition::Static);
     let p = *st.params();
     let inputs = Inputs {
         attachment_position: 0.5,

@@ -155,14 +155,19 @@ fn energy_by_the_book(st: &Strut, s: f64) -> f64 {
     }
 }
 
-#[test]
-fn energy_matches_the_closed_forms_and_is_zero_at_full_extension() {
-    for st in [
+/// Double and single stage, each polytropic (the default exponent) and isothermal.
+fn both_stages_both_laws() -> [Strut; 4] {
+    [
         double(),
         isothermal(Params::default()),
         Strut::new(&single_stage()),
         isothermal(single_stage()),
-    ] {
+    ]
+}
+
+#[test]
+fn energy_matches_the_closed_forms_and_is_zero_at_full_extension() {
+    for st in both_stages_both_laws() {
         assert_eq!(st.gas_energy(0.0), 0.0);
         for s in [-0.002, 0.01, 0.05, 0.085, 0.0852, 0.12, 0.2, 0.3] {
             let u = st.gas_energy(s);
@@ -177,12 +182,7 @@ fn energy_matches_the_closed_forms_and_is_zero_at_full_extension() {
 
 #[test]
 fn energy_derivative_is_the_gas_force() {
-    for st in [
-        double(),
-        isothermal(Params::default()),
-        Strut::new(&single_stage()),
-        isothermal(single_stage()),
-    ] {
+    for st in both_stages_both_laws() {
         for s in [-0.002, 0.01, 0.05, 0.08, 0.1, 0.2, 0.29] {
             let h = 1e-6;
             let fd = (st.gas_energy(s + h) - st.gas_energy(s - h)) / (2.0 * h);

@@ -4,19 +4,24 @@ use super::{rel, single_stage};
 use crate::strut::params::Params;
 use crate::strut::physics::Strut;
 
-#[test]
-fn double_stage_design_numbers() {
-    let st = Strut::new(&Params::default());
+/// Static stroke `s_s` within 1 mm and the §9 static stiffness 383 kN/m within 1 %.
+fn assert_static_design(st: &Strut, static_stroke: f64) {
     assert!(
-        (st.static_stroke() - 0.070).abs() < 1e-3,
-        "s_s = {}",
+        (st.static_stroke() - static_stroke).abs() < 1e-3,
+        "s_s = {}, expected {static_stroke} ± 1e-3",
         st.static_stroke()
     );
     assert!(
         rel(st.static_stiffness(), 383e3) < 0.01,
-        "K_s = {}",
+        "K_s = {}, expected 383e3 within 1 %",
         st.static_stiffness()
     );
+}
+
+#[test]
+fn double_stage_design_numbers() {
+    let st = Strut::new(&Params::default());
+    assert_static_design(&st, 0.070);
     assert!(
         (st.breakover_stroke() - 0.0851).abs() < 1e-4,
         "s_b = {}",
@@ -48,16 +53,7 @@ fn double_stage_design_numbers() {
 #[test]
 fn single_stage_design_numbers() {
     let st = Strut::new(&single_stage());
-    assert!(
-        (st.static_stroke() - 0.220).abs() < 1e-3,
-        "s_s = {}",
-        st.static_stroke()
-    );
-    assert!(
-        rel(st.static_stiffness(), 383e3) < 0.01,
-        "K_s = {}",
-        st.static_stiffness()
-    );
+    assert_static_design(&st, 0.220);
     assert_eq!(st.breakover_stroke(), 1e10);
     let p = st.params();
     assert!(

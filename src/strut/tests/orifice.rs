@@ -80,22 +80,25 @@ fn pressure_jump_at_the_switch_is_merritts() {
 #[test]
 fn pressure_drop_formulas_equal_the_cd_form() {
     let st = strut();
-    let p = *st.params();
     let o = st.orifice();
     let u_star = o.switch_velocity();
-    for f in [1e-3, 0.01, 0.1, 0.5, 0.9, 0.999] {
-        let u = f * u_star;
-        assert!(
-            rel(o.pressure_drop(u, false), delta_p_by_the_book(&p, u)) < 1e-12,
-            "laminar u = {u}"
-        );
-    }
-    for f in [1.001, 1.5, 2.0, 10.0, 100.0, 1e4] {
-        let u = f * u_star;
-        assert!(
-            rel(o.pressure_drop(u, true), delta_p_by_the_book(&p, u)) < 1e-12,
-            "turbulent u = {u}"
-        );
+    // (regime, turbulent, velocities as fractions of u*)
+    let regimes = [
+        ("laminar", false, [1e-3, 0.01, 0.1, 0.5, 0.9, 0.999]),
+        ("turbulent", true, [1.001, 1.5, 2.0, 10.0, 100.0, 1e4]),
+    ];
+    for (regime, turbulent, fractions) in regimes {
+        for f in fractions {
+            let u = f * u_star;
+            let (dp, book) = (
+                o.pressure_drop(u, turbulent),
+                delta_p_by_the_book(st.params(), u),
+            );
+            assert!(
+                rel(dp, book) < 1e-12,
+                "{regime} u = {u}: {dp} vs {book}, bound 1e-12 relative"
+            );
+        }
     }
 }
 

@@ -227,64 +227,43 @@ fn every_rule_refuses_and_accepts_its_edge() {
 
 #[test]
 fn every_real_must_be_finite() {
-    let names = [
-        "gravity",
-        "ambient_pressure",
-        "upper.mass",
-        "lower.mass",
-        "tire.stiffness",
-        "tire.damping",
-        "strut.stroke_max",
-        "strut.area_pneumatic",
-        "strut.area_hydraulic",
-        "gas.polytropic_exponent",
-        "gas.primary.volume",
-        "gas.primary.pressure",
-        "gas.secondary.volume",
-        "gas.secondary.pressure",
-        "oil.density",
-        "oil.kinematic_viscosity",
-        "orifice.diameter",
-        "orifice.length",
-        "friction.force",
-        "friction.velocity_scale",
-        "stop.stiffness",
-        "stop.damping",
-        "initial.sink_speed",
-        "lift_fraction",
+    // (parameter, its field)
+    let reals: [(&str, fn(&mut Params) -> &mut f64); 24] = [
+        ("gravity", |p| &mut p.gravity),
+        ("ambient_pressure", |p| &mut p.ambient_pressure),
+        ("upper.mass", |p| &mut p.upper_mass),
+        ("lower.mass", |p| &mut p.lower_mass),
+        ("tire.stiffness", |p| &mut p.tire_stiffness),
+        ("tire.damping", |p| &mut p.tire_damping),
+        ("strut.stroke_max", |p| &mut p.stroke_max),
+        ("strut.area_pneumatic", |p| &mut p.area_pneumatic),
+        ("strut.area_hydraulic", |p| &mut p.area_hydraulic),
+        ("gas.polytropic_exponent", |p| &mut p.polytropic_exponent),
+        ("gas.primary.volume", |p| &mut p.primary_volume),
+        ("gas.primary.pressure", |p| &mut p.primary_pressure),
+        ("gas.secondary.volume", |p| &mut p.secondary_volume),
+        ("gas.secondary.pressure", |p| &mut p.secondary_pressure),
+        ("oil.density", |p| &mut p.oil_density),
+        ("oil.kinematic_viscosity", |p| {
+            &mut p.oil_kinematic_viscosity
+        }),
+        ("orifice.diameter", |p| &mut p.orifice_diameter),
+        ("orifice.length", |p| &mut p.orifice_length),
+        ("friction.force", |p| &mut p.friction_force),
+        ("friction.velocity_scale", |p| {
+            &mut p.friction_velocity_scale
+        }),
+        ("stop.stiffness", |p| &mut p.stop_stiffness),
+        ("stop.damping", |p| &mut p.stop_damping),
+        ("initial.sink_speed", |p| &mut p.sink_speed),
+        ("lift_fraction", |p| &mut p.lift_fraction),
     ];
-    let fields: [fn(&mut Params) -> &mut f64; 24] = [
-        |p| &mut p.gravity,
-        |p| &mut p.ambient_pressure,
-        |p| &mut p.upper_mass,
-        |p| &mut p.lower_mass,
-        |p| &mut p.tire_stiffness,
-        |p| &mut p.tire_damping,
-        |p| &mut p.stroke_max,
-        |p| &mut p.area_pneumatic,
-        |p| &mut p.area_hydraulic,
-        |p| &mut p.polytropic_exponent,
-        |p| &mut p.primary_volume,
-        |p| &mut p.primary_pressure,
-        |p| &mut p.secondary_volume,
-        |p| &mut p.secondary_pressure,
-        |p| &mut p.oil_density,
-        |p| &mut p.oil_kinematic_viscosity,
-        |p| &mut p.orifice_diameter,
-        |p| &mut p.orifice_length,
-        |p| &mut p.friction_force,
-        |p| &mut p.friction_velocity_scale,
-        |p| &mut p.stop_stiffness,
-        |p| &mut p.stop_damping,
-        |p| &mut p.sink_speed,
-        |p| &mut p.lift_fraction,
-    ];
-    for (name, field) in names.iter().zip(fields) {
+    for (name, field) in reals {
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let mut p = Params::default();
             *field(&mut p) = bad;
             let e = p.validate().expect_err(name);
-            assert_eq!(e.parameter, *name, "{bad}: {e}");
+            assert_eq!(e.parameter, name, "{bad}: {e}");
             assert!(e.message.contains("finite"), "{e}");
         }
     }
@@ -294,7 +273,11 @@ fn every_real_must_be_finite() {
         if v.start_real().is_some()
             && matches!(v.causality, model_description::Causality::Parameter)
         {
-            assert!(names.contains(&v.name), "{} has no finiteness test", v.name);
+            assert!(
+                reals.iter().any(|(name, _)| *name == v.name),
+                "{} has no finiteness test",
+                v.name
+            );
         }
     }
 }
