@@ -10,11 +10,8 @@ use crate::tableau::{D1, D3, D4, D5, D6, D7};
 pub(crate) struct Dense<const N: usize> {
     t0: f64,
     h: f64,
-    r1: [f64; N],
-    r2: [f64; N],
-    r3: [f64; N],
-    r4: [f64; N],
-    r5: [f64; N],
+    /// The coefficient vectors r1..r5 of the interpolant (Hairer's `CONT`), r1 = x(t0).
+    r: [[f64; N]; 5],
 }
 
 impl<const N: usize> Dense<N> {
@@ -22,25 +19,17 @@ impl<const N: usize> Dense<N> {
     /// `k = [k1, k3, k4, k5, k6, k7]` (k2 has no weight; k7 is the derivative at `x_new`).
     pub fn new(t0: f64, h: f64, x: &[f64; N], x_new: &[f64; N], k: [&[f64; N]; 6]) -> Self {
         let [k1, k3, k4, k5, k6, k7] = k;
-        let mut d = Dense {
-            t0,
-            h,
-            r1: *x,
-            r2: [0.0; N],
-            r3: [0.0; N],
-            r4: [0.0; N],
-            r5: [0.0; N],
-        };
+        let mut r = [*x, [0.0; N], [0.0; N], [0.0; N], [0.0; N]];
         for i in 0..N {
             let ydiff = x_new[i] - x[i];
             let bspl = h * k1[i] - ydiff;
-            d.r2[i] = ydiff;
-            d.r3[i] = bspl;
-            d.r4[i] = ydiff - h * k7[i] - bspl;
-            d.r5[i] =
+            r[1][i] = ydiff;
+            r[2][i] = bspl;
+            r[3][i] = ydiff - h * k7[i] - bspl;
+            r[4][i] =
                 h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
         }
-        d
+        Dense { t0, h, r }
     }
 
     /// Start of the step.
@@ -57,9 +46,9 @@ impl<const N: usize> Dense<N> {
     pub fn eval(&self, t: f64, out: &mut [f64; N]) {
         let s = (t - self.t0) / self.h;
         let s1 = 1.0 - s;
+        let [r1, r2, r3, r4, r5] = &self.r;
         for i in 0..N {
-            out[i] = self.r1[i]
-                + s * (self.r2[i] + s1 * (self.r3[i] + s * (self.r4[i] + s1 * self.r5[i])));
+            out[i] = r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i])));
         }
     }
 }
