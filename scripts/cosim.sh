@@ -14,13 +14,7 @@ bash scripts/setup.sh
 
 # Ecos's engine binaries (inside the ecospy wheel) link libtbb.so.12.
 if ! dpkg-query -W -f='${Status}\n' libtbb12 2>/dev/null | grep -q '^install ok installed$'; then
-    sudo=()
-    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
-    say "installing libtbb12 (apt-get)"
-    export DEBIAN_FRONTEND=noninteractive
-    log="$("${sudo[@]}" apt-get update -qq 2>&1)" || { echo "$log" >&2; die "apt-get update failed"; }
-    log="$("${sudo[@]}" apt-get install -y -qq --no-install-recommends -o Dpkg::Use-Pty=0 libtbb12 2>&1)" ||
-        { echo "$log" >&2; die "apt-get install libtbb12 failed"; }
+    apt_install libtbb12
 fi
 
 say "cargo build --release -p oleostrut -p airframe -p oleostrut-fmu"

@@ -24,3 +24,14 @@ missing_libclang() {
         dpkg-query -W -f='${Status}\n' "$p" 2>/dev/null | grep -q '^install ok installed$' || echo "$p"
     done
 }
+
+# Installs Debian packages quietly (apt-get, as root or through sudo); prints apt's output only on failure.
+apt_install() {
+    local sudo=() log
+    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+    say "installing $* (apt-get)"
+    export DEBIAN_FRONTEND=noninteractive
+    log="$("${sudo[@]}" apt-get update -qq 2>&1)" || { echo "$log" >&2; die "apt-get update failed"; }
+    log="$("${sudo[@]}" apt-get install -y -qq --no-install-recommends -o Dpkg::Use-Pty=0 "$@" 2>&1)" ||
+        { echo "$log" >&2; die "apt-get install $* failed"; }
+}

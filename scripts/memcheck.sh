@@ -16,13 +16,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cd "$ROOT"
 
 if ! command -v valgrind >/dev/null 2>&1; then
-    sudo=()
-    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
-    say "installing valgrind (apt-get)"
-    export DEBIAN_FRONTEND=noninteractive
-    log="$("${sudo[@]}" apt-get update -qq 2>&1)" || { echo "$log" >&2; die "apt-get update failed"; }
-    log="$("${sudo[@]}" apt-get install -y -qq --no-install-recommends -o Dpkg::Use-Pty=0 valgrind 2>&1)" ||
-        { echo "$log" >&2; die "apt-get install valgrind failed"; }
+    apt_install valgrind
 fi
 bash scripts/setup.sh --python
 

@@ -9,6 +9,28 @@ HOLDS, PARTLY, FAILS, NOT_EVALUATED = "holds", "partly holds", "does not hold", 
 IDENTICAL = 0.01
 
 
+# What the paper concludes, by conclusion id.
+CLAIMS = {
+    "landing": "The double-stage strut is better for landing: lower peak load factor "
+    "and higher absorber efficiency.",
+    "paved": "On a paved runway bump the two struts respond identically.",
+    "large_bumps": "On large (semi-prepared, unprepared) bumps the double-stage strut "
+    "gives the lower load-factor increment.",
+    "transmissibility": "At large excitation amplitude the double-stage strut has the "
+    "lower transmissibility.",
+}
+
+
+def _claim(cid):
+    return {"id": cid, "paper": CLAIMS[cid]}
+
+
+def _not_evaluated(c, needs):
+    return dict(
+        c, verdict=NOT_EVALUATED, detail=f"needs the {needs} of both configurations", numbers={}
+    )
+
+
 def _by(rows, **keys):
     return [r for r in rows if all(r.get(k) == v for k, v in keys.items())]
 
@@ -23,11 +45,7 @@ def _lamtext(lam):
 
 
 def landing(results) -> dict:
-    c = {
-        "id": "landing",
-        "paper": "The double-stage strut is better for landing: lower peak load factor "
-        "and higher absorber efficiency.",
-    }
+    c = _claim("landing")
     rows = results.get("landing", [])
     lams = sorted({r["lift_fraction"] for r in rows})
     pairs = [
@@ -40,12 +58,7 @@ def landing(results) -> dict:
     ]
     pairs = [(lam, s, d) for lam, s, d in pairs if s and d]
     if not pairs:
-        return dict(
-            c,
-            verdict=NOT_EVALUATED,
-            detail="needs the landing study of both configurations",
-            numbers={},
-        )
+        return _not_evaluated(c, "landing study")
     lower_n = [d["load_factor_peak"] < s["load_factor_peak"] for _, s, d in pairs]
     higher_eta = [d["efficiency"] > s["efficiency"] for _, s, d in pairs]
     parts, numbers = [], {}
@@ -108,15 +121,10 @@ def _bump_pair(results, surface):
 
 
 def paved(results) -> dict:
-    c = {"id": "paved", "paper": "On a paved runway bump the two struts respond identically."}
+    c = _claim("paved")
     s, d = _bump_pair(results, "paved")
     if not (s and d):
-        return dict(
-            c,
-            verdict=NOT_EVALUATED,
-            detail="needs the paved bump of both configurations",
-            numbers={},
-        )
+        return _not_evaluated(c, "paved bump")
     rel = abs(d["delta_n_max"] - s["delta_n_max"]) / abs(s["delta_n_max"])
     rel_range = abs(d["stroke_range"] - s["stroke_range"]) / s["stroke_range"]
     verdict = HOLDS if rel < IDENTICAL and rel_range < IDENTICAL else FAILS
@@ -142,22 +150,13 @@ def paved(results) -> dict:
 
 
 def large_bumps(results) -> dict:
-    c = {
-        "id": "large_bumps",
-        "paper": "On large (semi-prepared, unprepared) bumps the double-stage strut "
-        "gives the lower load-factor increment.",
-    }
+    c = _claim("large_bumps")
     rows = results.get("bump", [])
     surfaces = [s for s in dict.fromkeys(r["surface"] for r in rows) if s != "paved"]
     pairs = [(surf, *_bump_pair(results, surf)) for surf in surfaces]
     pairs = [(surf, s, d) for surf, s, d in pairs if s and d]
     if not pairs:
-        return dict(
-            c,
-            verdict=NOT_EVALUATED,
-            detail="needs the large bumps of both configurations",
-            numbers={},
-        )
+        return _not_evaluated(c, "large bumps")
     parts, numbers = [], {}
     for surf, s, d in pairs:
         ch = d["delta_n_max"] / s["delta_n_max"] - 1.0
@@ -176,20 +175,11 @@ def large_bumps(results) -> dict:
 
 
 def transmissibility(results) -> dict:
-    c = {
-        "id": "transmissibility",
-        "paper": "At large excitation amplitude the double-stage strut has the "
-        "lower transmissibility.",
-    }
+    c = _claim("transmissibility")
     peaks = results.get("sine_peaks", [])
     amps = sorted({p["amplitude"] for p in peaks})
     if not amps:
-        return dict(
-            c,
-            verdict=NOT_EVALUATED,
-            detail="needs the sine study of both configurations",
-            numbers={},
-        )
+        return _not_evaluated(c, "sine study")
     numbers, parts = {}, []
     for z in amps:
         s, d = _one(peaks, config="single", amplitude=z), _one(peaks, config="double", amplitude=z)
@@ -208,12 +198,7 @@ def transmissibility(results) -> dict:
             )
     big = f"Z={amps[-1]:g}"
     if big not in numbers:
-        return dict(
-            c,
-            verdict=NOT_EVALUATED,
-            detail="needs the sine study of both configurations",
-            numbers={},
-        )
+        return _not_evaluated(c, "sine study")
     # Where on the grid (at the large amplitude) the double stage is not the lower one.
     rows = results.get("sine", [])
     worse = []

@@ -29,14 +29,22 @@ def _save(fig, path):
     plt.close(fig)
 
 
+def _lift_fraction_panels(outcomes, height):
+    """A row of panels, one per lift fraction: the figure, its axes and (axis, lambda, outcomes)."""
+    lams = sorted({o.metrics["lift_fraction"] for o in outcomes})
+    fig, axes = plt.subplots(1, len(lams), figsize=(6.2 * len(lams), height), squeeze=False)
+    panels = [
+        (ax, lam, [o for o in outcomes if o.metrics["lift_fraction"] == lam])
+        for ax, lam in zip(axes[0], lams, strict=False)
+    ]
+    return fig, axes, panels
+
+
 def landing_load_stroke(outcomes, path):
     """Fig. 4-like: load factor (total and gas force over M_U g) against relative stroke."""
-    lams = sorted({o.metrics["lift_fraction"] for o in outcomes})
-    fig, axes = plt.subplots(1, len(lams), figsize=(6.2 * len(lams), 4.8), squeeze=False)
-    for ax, lam in zip(axes[0], lams, strict=False):
-        for o in outcomes:
-            if o.metrics["lift_fraction"] != lam:
-                continue
+    fig, axes, panels = _lift_fraction_panels(outcomes, 4.8)
+    for ax, lam, at_lam in panels:
+        for o in at_lam:
             d, p, c = o.data, o.params, COLORS.get(o.case.config, "k")
             w, smax = p["upper.mass"] * p["gravity"], p["strut.stroke_max"]
             k = int(np.argmax(d["strut.stroke"]))
@@ -79,38 +87,24 @@ def landing_load_stroke(outcomes, path):
 
 def landing_force_stroke(outcomes, path):
     """Strut and gas force (kN) against stroke (mm) over the first compression."""
-    lams = sorted({o.metrics["lift_fraction"] for o in outcomes})
-    fig, axes = plt.subplots(1, len(lams), figsize=(6.2 * len(lams), 4.5), squeeze=False)
-    for ax, lam in zip(axes[0], lams, strict=False):
-        for o in outcomes:
-            if o.metrics["lift_fraction"] != lam:
-                continue
+    fig, _, panels = _lift_fraction_panels(outcomes, 4.5)
+    for ax, lam, at_lam in panels:
+        for o in at_lam:
             d, c = o.data, COLORS.get(o.case.config, "k")
             k = int(np.argmax(d["strut.stroke"]))
             s = d["strut.stroke"][: k + 1] * 1e3
-            ax.plot(
-                s,
-                d["strut.force"][: k + 1] / 1e3,
-                color=c,
-                lw=2,
-                label=f"{_label(o.case.config)}: F_s",
-            )
-            ax.plot(
-                s,
-                d["strut.gas_force"][: k + 1] / 1e3,
-                color=c,
-                lw=1.2,
-                ls="--",
-                label=f"{_label(o.case.config)}: F_g",
-            )
-            ax.plot(
-                s,
-                d["strut.hydraulic_force"][: k + 1] / 1e3,
-                color=c,
-                lw=1,
-                ls=":",
-                label=f"{_label(o.case.config)}: F_h",
-            )
+            for var, symbol, style in (
+                ("strut.force", "F_s", {"lw": 2}),
+                ("strut.gas_force", "F_g", {"lw": 1.2, "ls": "--"}),
+                ("strut.hydraulic_force", "F_h", {"lw": 1, "ls": ":"}),
+            ):
+                ax.plot(
+                    s,
+                    d[var][: k + 1] / 1e3,
+                    color=c,
+                    label=f"{_label(o.case.config)}: {symbol}",
+                    **style,
+                )
         ax.set_xlabel("stroke s [mm]")
         ax.set_ylabel("force [kN]")
         ax.set_title(f"First compression, {_lam_label(lam)}")

@@ -313,6 +313,35 @@ BUMP_ROWS = [
     ("secondary_opened", "secondary chamber opened", None, ""),
 ]
 
+# The columns of each study's table.
+LANDING_COLUMNS = ["config", "lift_fraction"] + [k for k, *_ in LANDING_ROWS] + ["kinetic_energy"]
+BUMP_COLUMNS = ["config", "surface", "height"] + [k for k, *_ in BUMP_ROWS]
+
+# (plot, file, caption) of each study's figures, in the order of the report.
+LANDING_FIGURES = [
+    (
+        plots.landing_load_stroke,
+        "landing_load_stroke.png",
+        "Load factor against relative stroke (Fig. 4-like): total strut force "
+        "(solid) and gas force (dashed) over M_U g; dot: peak force.",
+    ),
+    (
+        plots.landing_force_stroke,
+        "landing_force_stroke.png",
+        "Strut force F_s, gas force F_g and orifice force F_h against stroke, first compression.",
+    ),
+    (plots.landing_time, "landing_time.png", "Landing time histories."),
+]
+BUMP_FIGURES = [
+    (
+        plots.bump_loops,
+        "bump_loops.png",
+        "Load-stroke loops of the bumps (Fig. 6-like). Paved: "
+        "load-factor increment against the stroke from static (the two curves coincide).",
+    ),
+    (plots.bump_time, "bump_time.png", "Bump time histories."),
+]
+
 
 def _cell(v, scale, fmt):
     if v is None:
@@ -330,6 +359,22 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
     res["crosscheck"] = _jsonable(crosscheck_info or {})
     ok = [o for o in outcomes if o.ok]
     files = []
+
+    def study_files(study, outcomes, figures, columns):
+        """A study's figures, then its table <study>.csv of the results res[study]."""
+        for plot, name, caption in figures:
+            figure(plot, outcomes, name=name, caption=caption)
+        write_table(out(f"{study}.csv"), res[study], columns)
+
+    def series(name, data, extra=None):
+        """One run's time series, timeseries/<name>.csv."""
+        os.makedirs(series_dir, exist_ok=True)
+        write_series(out(f"timeseries/{name}.csv"), data, extra)
+
+    def figure(plot, outcomes, *args, name, caption):
+        """Draw `plot(outcomes, path, *args)` into out_dir/name and place it with its caption."""
+        plot(outcomes, out(name), *args)
+        doc.img(os.path.join(out_dir, name), caption)
 
     def out(name):
         files.append(name)
@@ -496,10 +541,12 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
         osc = [o for o in ok if o.case.study == "checks" and o.case.meta["kind"] == "oscillation"]
         if osc:
             cf0 = next(iter(res["checks"].values()))["closed_form"]["heave_frequency"]
-            plots.checks_oscillation(osc, out("checks_oscillation.png"), cf0)
-            doc.img(
-                os.path.join(out_dir, "checks_oscillation.png"),
-                "Free heave oscillation of both struts "
+            figure(
+                plots.checks_oscillation,
+                osc,
+                cf0,
+                name="checks_oscillation.png",
+                caption="Free heave oscillation of both struts "
                 "about their static points (friction off): identical, at the closed-form period.",
             )
         crow = []
@@ -557,30 +604,9 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
             "M_U a_pk. "
             "η = ∫F_s ṡ dt / (F_pk s_pk), trapezoidal on the 1 ms samples."
         )
-        plots.landing_load_stroke(land, out("landing_load_stroke.png"))
-        doc.img(
-            os.path.join(out_dir, "landing_load_stroke.png"),
-            "Load factor against relative stroke (Fig. 4-like): total strut force (solid) and gas "
-            "force "
-            "(dashed) over M_U g; dot: peak force.",
-        )
-        plots.landing_force_stroke(land, out("landing_force_stroke.png"))
-        doc.img(
-            os.path.join(out_dir, "landing_force_stroke.png"),
-            "Strut force F_s, gas force F_g and orifice force F_h against stroke, first "
-            "compression.",
-        )
-        plots.landing_time(land, out("landing_time.png"))
-        doc.img(os.path.join(out_dir, "landing_time.png"), "Landing time histories.")
-        write_table(
-            out("landing.csv"),
-            res["landing"],
-            ["config", "lift_fraction"] + [k for k, *_ in LANDING_ROWS] + ["kinetic_energy"],
-        )
-        os.makedirs(series_dir, exist_ok=True)
+        study_files("landing", land, LANDING_FIGURES, LANDING_COLUMNS)
         for o in land:
-            name = f"timeseries/landing_{o.case.config}_lambda{o.metrics['lift_fraction']:.3f}.csv"
-            write_series(out(name), o.data)
+            series(f"landing_{o.case.config}_lambda{o.metrics['lift_fraction']:.3f}", o.data)
 
     # Bumps
     bump = [o for o in ok if o.case.study == "bump"]
@@ -616,24 +642,14 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
             "s). "
             "Lift-off: `tire.in_contact` false at an output sample (1 ms) after t0."
         )
-        plots.bump_loops(bump, out("bump_loops.png"))
-        doc.img(
-            os.path.join(out_dir, "bump_loops.png"),
-            "Load-stroke loops of the bumps (Fig. 6-like). Paved: "
-            "load-factor increment against the stroke from static (the two curves coincide).",
-        )
-        plots.bump_time(bump, out("bump_time.png"))
-        doc.img(os.path.join(out_dir, "bump_time.png"), "Bump time histories.")
-        write_table(
-            out("bump.csv"),
-            res["bump"],
-            ["config", "surface", "height"] + [k for k, *_ in BUMP_ROWS],
-        )
-        os.makedirs(series_dir, exist_ok=True)
+        study_files("bump", bump, BUMP_FIGURES, BUMP_COLUMNS)
         for o in bump:
-            name = f"timeseries/bump_{o.case.config}_{o.metrics['surface']}.csv"
             z, zd, _ = o.case.road.profile(o.data["time"])
-            write_series(out(name), o.data, {"road.height": z, "road.rate": zd})
+            series(
+                f"bump_{o.case.config}_{o.metrics['surface']}",
+                o.data,
+                {"road.height": z, "road.rate": zd},
+            )
 
     # Transmissibility
     sine = [o for o in ok if o.case.study == "sine"]
@@ -710,16 +726,22 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
         hf = None
         if res["checks"]:
             hf = next(iter(res["checks"].values()))["closed_form"]["heave_frequency"]
-        plots.transmissibility(sine, out("transmissibility.png"), hf, SETTLE_LIMIT, PERIOD2_LIMIT)
-        doc.img(
-            os.path.join(out_dir, "transmissibility.png"),
-            "Transmissibility against frequency (Fig. 7-like).",
+        figure(
+            plots.transmissibility,
+            sine,
+            hf,
+            SETTLE_LIMIT,
+            PERIOD2_LIMIT,
+            name="transmissibility.png",
+            caption="Transmissibility against frequency (Fig. 7-like).",
         )
         statics = {e: res["checks"][e]["closed_form"]["static_stroke"] for e in res["checks"]}
-        plots.sine_stroke(sine, out("sine_stroke.png"), statics)
-        doc.img(
-            os.path.join(out_dir, "sine_stroke.png"),
-            "Jacking of the asymmetric damping: mean stroke and "
+        figure(
+            plots.sine_stroke,
+            sine,
+            statics,
+            name="sine_stroke.png",
+            caption="Jacking of the asymmetric damping: mean stroke and "
             "stroke range over the evaluation window.",
         )
         examples = []
@@ -733,10 +755,11 @@ def write(outcomes, model, settings, out_dir, crosscheck_info=None) -> dict:
                     ):
                         examples.append(o)
         if examples:
-            plots.sine_example(examples, out("sine_example.png"))
-            doc.img(
-                os.path.join(out_dir, "sine_example.png"),
-                "Upper-mass motion at each strut's peak "
+            figure(
+                plots.sine_example,
+                examples,
+                name="sine_example.png",
+                caption="Upper-mass motion at each strut's peak "
                 "transmissibility, over the settling-check and evaluation windows.",
             )
         write_table(
