@@ -6,6 +6,8 @@ use crate::strut::params::Params;
 use crate::strut::physics::Strut;
 
 type Edit = fn(&mut Params);
+/// The field of a Real parameter.
+type Field = fn(&mut Params) -> &mut f64;
 
 /// (parameter named in the error, refused edit, accepted edge edit)
 const RULES: &[(&str, Edit, Edit)] = &[
@@ -228,7 +230,7 @@ fn every_rule_refuses_and_accepts_its_edge() {
 #[test]
 fn every_real_must_be_finite() {
     // (parameter, its field)
-    let reals: [(&str, fn(&mut Params) -> &mut f64); 24] = [
+    let reals: [(&str, Field); 24] = [
         ("gravity", |p| &mut p.gravity),
         ("ambient_pressure", |p| &mut p.ambient_pressure),
         ("upper.mass", |p| &mut p.upper_mass),
