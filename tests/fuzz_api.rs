@@ -8,8 +8,9 @@
 use std::sync::OnceLock;
 use std::time::Instant;
 
+use fmi2_test_support::fmi2Status_fmi2Warning as WARNING;
 use fmi2_test_support::{load, Fmi2Binding};
-use oleostrut_fuzz_driver::{random_bytes, Config, Driver, Functions, Stats};
+use oleostrut_fuzz_driver::{expected, random_bytes, Config, Driver, Functions, Stats};
 
 fn functions() -> &'static Functions {
     static LIB: OnceLock<Fmi2Binding> = OnceLock::new();
@@ -100,15 +101,45 @@ fn random_call_sequences_keep_the_fmi_contract() {
         s.states_restored,
         s.resets
     );
-    // The run must reach the interesting places, or it proves little.
-    if runs >= 300 {
-        assert!(s.steps_ok > 1000, "too few completed steps: {s:?}");
-        assert!(s.steps_warning > 0, "no step hit a stop: {s:?}");
-        assert!(s.steps_discard > 0, "no step was discarded: {s:?}");
-        assert!(s.steps_refused > 100, "{s:?}");
-        assert!(s.initialized > 100 && s.init_refused > 10, "{s:?}");
-        assert!(s.blobs_accepted > 50 && s.blobs_refused > 50, "{s:?}");
-        assert!(s.mutated_blobs_accepted > 0, "{s:?}");
-        assert!(s.states_restored > 20 && s.resets > 20, "{s:?}");
+    // The run must reach the interesting places, or it proves little. Each counter must reach
+    // a rate per run of about a third of the one measured with the default seed (600 runs:
+    // 43.6 completed steps, 0.62 warnings, 0.16 discards, 5.4 refused steps, 6.6
+    // initializations and 0.53 refused, 3.3 blobs accepted, 1.3 of them altered, 3.0 refused,
+    // 5.0 restored states, 6.0 resets per run; 80 runs of another seed give the same rates
+    // within 20 %), so that the 80-run pass of scripts/memcheck.sh checks them too.
+    let need = |per_run: f64| (per_run * runs as f64).floor() as u64;
+    let counters: [(&str, u64, f64); 11] = [
+        ("completed steps", s.steps_ok, 15.0),
+        ("discarded steps", s.steps_discard, 0.05),
+        ("refused steps", s.steps_refused, 1.8),
+        ("initializations", s.initialized, 2.2),
+        ("refused initializations", s.init_refused, 0.15),
+        ("blobs accepted", s.blobs_accepted, 1.1),
+        ("altered blobs accepted", s.mutated_blobs_accepted, 0.4),
+        ("blobs refused", s.blobs_refused, 1.0),
+        ("states restored", s.states_restored, 1.6),
+        ("resets", s.resets, 2.0),
+        ("steps with a warning", s.steps_warning, 0.2),
+    ];
+    let mut short = Vec::new();
+    for (name, got, per_run) in counters {
+        // Steps with a warning exist only while the contract reports stops as fmi2Warning
+        // (oleostrut_fuzz_driver::expected::COMPLETED_STEP); otherwise there must be none.
+        let warnings_expected = expected::COMPLETED_STEP.contains(&WARNING);
+        if name == "steps with a warning" && !warnings_expected {
+            if got != 0 {
+                short.push(format!("{name}: {got}, want 0 (expected::COMPLETED_STEP)"));
+            }
+        } else if got < need(per_run) {
+            short.push(format!(
+                "{name}: {got} < {} ({per_run} per run x {runs} runs)",
+                need(per_run)
+            ));
+        }
     }
+    assert!(
+        short.is_empty(),
+        "coverage too low: {}\n{s:?}",
+        short.join("; ")
+    );
 }

@@ -16,6 +16,15 @@
 //!   serialized FMU state before and after is the same;
 //! * a value that was set reads back bit for bit; every Real that fmi2GetReal returns with
 //!   fmi2OK is finite; after a completed step the time advanced by exactly h;
+//! * a call the driver knows to be valid succeeds: every fmi2SetReal, fmi2SetInteger and
+//!   fmi2SetRealInputDerivatives of a settable variable with a value within its bounds, and
+//!   every fmi2DoStep in StepComplete with h > 0, the matching communication point and
+//!   t + h > t; a completed step returns one of [`expected::COMPLETED_STEP`] (the statuses the
+//!   specification documents, kept in that one module);
+//! * fmi2Discard only where the instance's history licenses it ([`discard`]): extreme (valid)
+//!   parameters or inputs, a driven attachment in attachment mode (the gas collapse), a step
+//!   longer than 10 s (the work budget), a restored state of unknown history; and the reason
+//!   the FMU logs is one of the licensed causes;
 //! * fmi2Discard leaves fmi2Terminated true and fmi2LastSuccessfulTime inside the step;
 //! * a state the FMU serialized itself always deserializes, and restoring it reproduces it byte
 //!   for byte; a blob changed in any byte without a valid checksum is always refused;
@@ -39,6 +48,142 @@ const WARNING: fmi2Status = fmi2Status_fmi2Warning;
 const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
 const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
+
+/// What the specification (docs/oleostrut.md §16.3) says fmi2DoStep returns, in one place: a
+/// change of the status contract is an edit here and nowhere else in the driver.
+pub mod expected {
+    use super::*;
+
+    /// The statuses of a valid fmi2DoStep that completes: fmi2OK, or fmi2Warning where the strut
+    /// reached the top-out or the bottoming stop during the step (§16.3). The driver does not
+    /// integrate the model, so it cannot tell beforehand whether a step meets a stop: both are
+    /// accepted, and nothing else. With physical events reported as fmi2OK this becomes `&[OK]`.
+    pub const COMPLETED_STEP: &[fmi2Status] = &[OK, WARNING];
+
+    /// Is a step that would pass a stopTime defined in fmi2SetupExperiment refused with
+    /// fmi2Error? §16.3 does not say so (false: such a step is valid and must complete).
+    pub const REFUSES_STEPS_PAST_STOP_TIME: bool = false;
+}
+
+/// Why a valid fmi2DoStep may end with fmi2Discard (docs/oleostrut.md §13.1 item 14, §14.5,
+/// §15.1, §15.3), as bits of a licence: the driver grants a licence only where its own record
+/// of the instance shows that cause to be possible, and a Discard without one is a failure.
+/// With valid parameters the model discards only where the gas volume is driven to zero; the
+/// other Discards guard against inputs, parameters or step sizes too extreme to integrate.
+mod discard {
+    /// The gas volume collapses, or an input jump has no finite energy (§14.5, §15.3).
+    pub const COLLAPSE: u8 = 1;
+    /// The inputs extrapolated over the step are not finite (§15.1).
+    pub const EXTRAPOLATION: u8 = 2;
+    /// The work budget of one step is spent (§14.5).
+    pub const BUDGET: u8 = 4;
+    /// The step size fell below the resolution of t elsewhere, a chattering surface, a
+    /// non-finite state (§14.5).
+    pub const EXTREME: u8 = 8;
+    pub const ANY: u8 = COLLAPSE | EXTRAPOLATION | BUDGET | EXTREME;
+    /// A blob altered and re-checksummed whose phase byte says initialized while its payload
+    /// holds no initialized model (only a deserialized state can be that).
+    pub const ALTERED: u8 = 16;
+    /// More than 10 000 events in one call (§14.5). Not in §13.1 item 14's list, but real: the
+    /// default landing at tolerance 1e-4 in one 10 s step chatters on the top-out stop, where
+    /// the strut comes to rest (measured: Discard at t = 3.52 s; 1 s steps and tolerance 1e-6
+    /// complete). Licensed for steps longer than [`CHATTER_STEP`] only.
+    pub const CHATTER: u8 = 32;
+    pub const CHATTER_STEP: f64 = 1.0;
+    /// The phrases of the logged reasons (src/strut/fmu.rs) and the cause each belongs to.
+    pub const REASONS: [(u8, &str); 8] = [
+        (ALTERED, "the model is not initialized"),
+        (COLLAPSE, "the gas volume collapses"),
+        (COLLAPSE, "has no finite energy"),
+        (EXTRAPOLATION, "are not finite"),
+        (BUDGET, "(work limit)"),
+        (EXTREME, "too extreme to integrate"),
+        (EXTREME | CHATTER, "chattering switching surface"),
+        (EXTREME, "non-finite state"),
+    ];
+
+    /// Inputs (m, m/s) and their derivatives up to this size are tame: a road step of 1 m
+    /// under the 1.2 MN/m tyre stores 0.6 MJ, less than the 40 m/s landing that the stops take
+    /// without a Discard (§13.1 item 14), and their extrapolation stays finite over any step
+    /// up to [`STEP`].
+    pub const INPUT: f64 = 1.0;
+    /// Communication steps up to this size (s) are tame: the default landing needs about 15 000
+    /// evaluations per simulated second (§14.5), so 10 s stays an order of magnitude below the
+    /// budget of 2 000 000 even at tolerance 1e-10 (about 6 times the work of 1e-6). The driver
+    /// draws 10 s or at least 1e6 s, nothing in between.
+    pub const STEP: f64 = 10.0;
+    /// A parameter set to `start * (1 + k)` with |k| <= this (or within ±0.2 of a zero start)
+    /// is tame; anything else the bounds allow (1e300, 5e-324, a declared bound) is not.
+    pub const PARAMETER: f64 = 0.5;
+}
+
+/// The stop time an instance was given, as far as the driver knows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stop {
+    Undefined,
+    At(f64),
+    /// Restored from a blob of unknown origin.
+    Unknown,
+}
+
+/// What the driver knows of an instance's history since its (re)start, carried with the FMU
+/// states taken from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Shadow {
+    /// The causes of Discard the history licenses (bits of [`discard`]).
+    licence: u8,
+    /// `coupling` = attachment.
+    attachment: bool,
+    /// An attachment input or its derivative was set.
+    driven: bool,
+    stop: Stop,
+}
+
+impl Shadow {
+    const FRESH: Shadow = Shadow {
+        licence: 0,
+        attachment: false,
+        driven: false,
+        stop: Stop::Undefined,
+    };
+    /// A state deserialized from a blob: its history is not the driver's.
+    const UNKNOWN: Shadow = Shadow {
+        licence: discard::ANY | discard::ALTERED,
+        attachment: true,
+        driven: true,
+        stop: Stop::Unknown,
+    };
+
+    /// The causes of Discard possible for the next step. In attachment mode the attachment is
+    /// a kinematic drive that no force limits: a held velocity moves it without bound, and a
+    /// position jump compresses the strut at once, so once it is driven the driver (which does
+    /// not integrate the model) cannot bound the stroke, and the gas collapse is possible
+    /// (also as a step-size collapse short of s_max: EXTREME).
+    fn licence(&self) -> u8 {
+        self.licence
+            | if self.attachment && self.driven {
+                discard::COLLAPSE | discard::EXTREME
+            } else {
+                0
+            }
+    }
+}
+
+/// Is setting `v` to `x` tame (see [`discard`])?
+fn tame_real(v: &Variable, x: f64) -> bool {
+    match v.causality {
+        Causality::Input => x.abs() <= discard::INPUT,
+        _ => {
+            let start = v.start_real().unwrap_or(0.0);
+            if start == 0.0 {
+                x.abs() <= 0.2
+            } else {
+                let k = x / start - 1.0;
+                k.abs() <= discard::PARAMETER
+            }
+        }
+    }
+}
 
 /// The exported C functions, from a loaded library or linked in directly, and the GUID the
 /// library was built with.
@@ -341,6 +486,7 @@ struct Instance {
     /// Values set since the last (re)start: value reference, bits of a Real or an Integer.
     set_reals: Vec<(u32, u64)>,
     set_integers: Vec<(u32, i32)>,
+    shadow: Shadow,
 }
 
 /// A live fmi2FMUstate and the bytes it holds.
@@ -349,6 +495,8 @@ struct Handle {
     bytes: Vec<u8>,
     /// Made by fmi2GetFMUstate, or deserialized from such bytes (not from an altered blob).
     canonical: bool,
+    /// The history of the instance it was taken from.
+    shadow: Shadow,
 }
 
 /// Run-time figures, summed over runs.
@@ -996,6 +1144,7 @@ impl<'a> Driver<'a> {
             on,
             set_reals: Vec::new(),
             set_integers: Vec::new(),
+            shadow: Shadow::FRESH,
         };
         self.instances.push(inst);
         let i = self.instances.len() - 1;
@@ -1014,6 +1163,7 @@ impl<'a> Driver<'a> {
     /// After instantiate/reset: every parameter and input has its start value.
     fn restart_shadow(&mut self, i: usize) {
         let inst = &mut self.instances[i];
+        inst.shadow = Shadow::FRESH;
         inst.set_reals = VARIABLES
             .iter()
             .filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input))
@@ -1102,6 +1252,13 @@ impl<'a> Driver<'a> {
                 "fmi2SetupExperiment must refuse these arguments"
             );
         }
+        if s == OK {
+            self.instances[i].shadow.stop = if stop_defined {
+                Stop::At(stop)
+            } else {
+                Stop::Undefined
+            };
+        }
     }
 
     fn enter(&mut self, i: usize) {
@@ -1144,13 +1301,16 @@ impl<'a> Driver<'a> {
         }
         let tol = [1e-6, 1e-6, 1e-8, 1e-4][self.input.below(4)];
         let defined = self.input.chance(50);
-        self.checked(
+        let s = self.checked(
             i,
             "fmi2SetupExperiment",
             false,
             format!("tol {defined}/{tol:e}"),
             |d, c| unsafe { api!(d, fmi2SetupExperiment(c, defined as i32, tol, 0.0, 0, 0.0)) },
         );
+        if s == OK {
+            self.instances[i].shadow.stop = Stop::Undefined;
+        }
         self.enter(i);
         for _ in 0..self.input.below(4) {
             match self.input.below(4) {
@@ -1291,13 +1451,27 @@ impl<'a> Driver<'a> {
         );
         if refused {
             check!(self, s == ERROR, "fmi2SetReal must refuse this");
+        } else if allowed("fmi2SetReal", state) {
+            check!(self, s == OK, "fmi2SetReal refused a valid value: got {s}");
         }
         if s == OK {
-            let inst = &mut self.instances[i];
             for (&r, &x) in refs.iter().zip(&vals) {
-                inst.set_reals.retain(|(q, _)| *q != r);
-                inst.set_reals.push((r, x.to_bits()));
+                self.note_set_real(i, r, x);
             }
+        }
+    }
+
+    /// Records a Real the FMU accepted: the read-back shadow and the history.
+    fn note_set_real(&mut self, i: usize, r: u32, x: f64) {
+        let v = variable(r).expect("accepted, so known");
+        let inst = &mut self.instances[i];
+        inst.set_reals.retain(|(q, _)| *q != r);
+        inst.set_reals.push((r, x.to_bits()));
+        if !tame_real(v, x) {
+            inst.shadow.licence = discard::ANY;
+        }
+        if v.causality == Causality::Input && v.name.starts_with("attachment.") {
+            inst.shadow.driven |= v.start_real().is_none_or(|s| s != x);
         }
     }
 
@@ -1340,6 +1514,9 @@ impl<'a> Driver<'a> {
             for (&r, &x) in refs.iter().zip(&vals) {
                 inst.set_integers.retain(|(q, _)| *q != r);
                 inst.set_integers.push((r, x));
+                if variable(r).is_some_and(|v| v.name == "coupling") {
+                    inst.shadow.attachment = x == 2;
+                }
             }
         }
     }
@@ -1482,6 +1659,20 @@ impl<'a> Driver<'a> {
                 s == ERROR,
                 "fmi2SetRealInputDerivatives must refuse this"
             );
+        } else if allowed("fmi2SetRealInputDerivatives", self.instances[i].state) {
+            check!(
+                self,
+                s == OK,
+                "fmi2SetRealInputDerivatives refused a valid derivative: got {s}"
+            );
+        }
+        if s == OK {
+            let v = variable(r).expect("an input");
+            let shadow = &mut self.instances[i].shadow;
+            if x.abs() > discard::INPUT {
+                shadow.licence = discard::ANY;
+            }
+            shadow.driven |= v.name.starts_with("attachment.") && x != 0.0;
         }
     }
 
@@ -1738,12 +1929,50 @@ impl<'a> Driver<'a> {
                     |d, c| unsafe { api!(d, fmi2SetReal(c, refs.as_ptr(), 2, vals.as_ptr())) },
                 );
                 check!(self, s == OK, "setting the road failed");
-                let inst = &mut self.instances[i];
                 for (&r, &x) in refs.iter().zip(&vals) {
-                    inst.set_reals.retain(|(q, _)| *q != r);
-                    inst.set_reals.push((r, x.to_bits()));
+                    self.note_set_real(i, r, x);
                 }
             }
+        }
+    }
+
+    /// A Discard needs a licence from the instance's history or the step size, and the reason
+    /// logged (when the driver can see it) must be one of the licensed causes.
+    fn check_discard(&mut self, i: usize, log_before: usize, shadow: Shadow, h: f64) {
+        let licence = shadow.licence()
+            | if h > discard::STEP { discard::ANY } else { 0 }
+            | if h > discard::CHATTER_STEP {
+                discard::CHATTER
+            } else {
+                0
+            };
+        let inst = &self.instances[i];
+        let reason = {
+            let messages = inst.log.messages.lock().unwrap();
+            messages[log_before.min(messages.len())..]
+                .iter()
+                .find(|m| m.status == DISCARD)
+                .map(|m| m.text.clone())
+        };
+        check!(
+            self,
+            licence != 0,
+            "fmi2DoStep (h {h:e}) discarded a step the driver knows to be nominal (plausible \
+             parameters and inputs, no attachment drive, h <= {} s): {reason:?}",
+            discard::STEP
+        );
+        if inst.logger && inst.on[2] {
+            let text = reason.unwrap_or_default();
+            let cause = discard::REASONS
+                .iter()
+                .find(|(_, phrase)| text.contains(phrase))
+                .map(|&(bit, _)| bit);
+            check!(
+                self,
+                cause.is_some_and(|bit| bit & licence != 0),
+                "fmi2DoStep discarded for a reason the driver did not license (licence {licence:#b}, \
+                 cause {cause:?}): {text:?}"
+            );
         }
     }
 
@@ -1763,6 +1992,8 @@ impl<'a> Driver<'a> {
             _ => f64::NAN,
         };
         let no_prior = self.input.below(2) as fmi2Boolean;
+        let shadow = self.instances[i].shadow;
+        let log_before = self.log_len(i);
         let s = self.checked(
             i,
             "fmi2DoStep",
@@ -1770,12 +2001,44 @@ impl<'a> Driver<'a> {
             format!("t {current:e}, h {h:e}"),
             |d, c| unsafe { api!(d, fmi2DoStep(c, current, h, no_prior)) },
         );
-        let bad = !(h.is_finite() && h > 0.0) || which >= 2;
+        // A step is refused (§16.3) for h <= 0 or NaN, a communication point that does not
+        // match, a step too small to advance the time, and (if the contract says so) one past
+        // the stop time; every other step in StepComplete is valid and must not be refused.
+        let past_stop = match shadow.stop {
+            Stop::Undefined => Some(false),
+            Stop::At(stop) => Some(t + h > stop && !same_time(t + h, stop)),
+            Stop::Unknown => None,
+        };
+        let by_stop = expected::REFUSES_STEPS_PAST_STOP_TIME;
+        let bad = !(h.is_finite() && h > 0.0)
+            || which >= 2
+            || t + h <= t
+            || (by_stop && past_stop == Some(true));
         if bad {
             check!(self, s == ERROR, "fmi2DoStep must refuse t {current} h {h}");
         }
         if state != StepComplete {
             return;
+        }
+        if !bad && (!by_stop || past_stop == Some(false)) {
+            check!(
+                self,
+                s != ERROR,
+                "a valid fmi2DoStep (t {t}, h {h:e}) was refused: {:?}",
+                self.instances[i].log.texts().last()
+            );
+        }
+        if s == OK || s == WARNING {
+            check!(
+                self,
+                expected::COMPLETED_STEP.contains(&s),
+                "a completed fmi2DoStep returned {s}; the documented statuses are {:?} \
+                 (expected::COMPLETED_STEP)",
+                expected::COMPLETED_STEP
+            );
+        }
+        if s == DISCARD {
+            self.check_discard(i, log_before, shadow, h);
         }
         if s != ERROR {
             // A step leaves the inputs at their values extrapolated to the time reached.
@@ -1883,13 +2146,16 @@ impl<'a> Driver<'a> {
                 );
                 self.handles[h].bytes = bytes;
                 self.handles[h].canonical = true;
+                self.handles[h].shadow = self.instances[i].shadow;
             }
             None => {
                 check!(self, !slot.is_null(), "fmi2GetFMUstate OK but NULL");
+                let shadow = self.instances[i].shadow;
                 self.handles.push(Handle {
                     ptr: slot,
                     bytes,
                     canonical: true,
+                    shadow,
                 });
                 if self.handles.len() > 8 {
                     self.free_handle(i, 0);
@@ -1952,6 +2218,7 @@ impl<'a> Driver<'a> {
             self.instances[i].state = self.blob_state(&bytes);
             self.instances[i].set_reals.clear();
             self.instances[i].set_integers.clear();
+            self.instances[i].shadow = self.handles[h].shadow;
             if self.handles[h].canonical {
                 let now = self.snapshot(i);
                 let now = now.unwrap_or_default();
@@ -2181,6 +2448,7 @@ impl<'a> Driver<'a> {
                     );
                     self.handles[h].bytes = blob;
                     self.handles[h].canonical = known;
+                    self.handles[h].shadow = Shadow::UNKNOWN;
                 }
                 None => {
                     check!(self, !slot.is_null(), "fmi2DeSerializeFMUstate OK but NULL");
@@ -2188,6 +2456,7 @@ impl<'a> Driver<'a> {
                         ptr: slot,
                         bytes: blob,
                         canonical: known,
+                        shadow: Shadow::UNKNOWN,
                     });
                     if self.handles.len() > 8 {
                         self.free_handle(i, 0);
@@ -2211,6 +2480,7 @@ impl<'a> Driver<'a> {
                     self.instances[i].state = self.blob_state(&bytes);
                     self.instances[i].set_reals.clear();
                     self.instances[i].set_integers.clear();
+                    self.instances[i].shadow = self.handles[h].shadow;
                     self.check_all_reals(i, &format!("after restoring a {what} blob"), false);
                 }
             }
@@ -2283,6 +2553,7 @@ impl<'a> Driver<'a> {
             on: [false, true, true, true, true, false],
             set_reals: Vec::new(),
             set_integers: Vec::new(),
+            shadow: Shadow::FRESH,
         });
     }
 }
