@@ -3,15 +3,30 @@
 #   - libclang for bindgen (apt-get; `apt-get update` only when a package is missing),
 #   - .venv with the pinned Python packages of requirements.txt and the `oleostrut` package of
 #     pyproject.toml in editable mode (skipped when its stamp matches),
-#   - checks that cargo is there (the Rust toolchain is not installed by this script).
-# Usage: setup.sh [--system | --python]   (default: both)
+#   - checks that cargo is there (the Rust toolchain is not installed by this script),
+#   - with --mutants only: cargo-mutants, pinned, into target/tools (for scripts/mutants.sh).
+# Usage: setup.sh [--system | --python | --mutants]   (default: system and python)
 # Idempotent and quiet: a second run does no network access and takes well under a second.
 set -euo pipefail
 # shellcheck source=scripts/lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 mode="${1:-all}"
-case "$mode" in all | --system | --python) ;; *) die "usage: setup.sh [--system | --python]" ;; esac
+case "$mode" in all | --system | --python | --mutants) ;; *) die "usage: setup.sh [--system | --python | --mutants]" ;; esac
+
+# cargo-mutants, pinned (docs/mutation.md): built once into target/tools, reinstalled only when the
+# version there is not the pinned one.
+MUTANTS_VERSION=27.1.0
+setup_mutants() {
+    local bin="$ROOT/target/tools/bin/cargo-mutants"
+    [ -x "$bin" ] && [ "$("$bin" mutants --version 2>/dev/null)" = "cargo-mutants $MUTANTS_VERSION" ] && return 0
+    say "installing cargo-mutants $MUTANTS_VERSION into target/tools (cargo install)"
+    cargo install -q --locked "cargo-mutants@$MUTANTS_VERSION" --root "$ROOT/target/tools"
+}
+if [ "$mode" = --mutants ]; then
+    setup_mutants
+    exit 0
+fi
 
 setup_system() {
     command -v cargo >/dev/null 2>&1 ||

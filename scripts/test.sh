@@ -21,6 +21,8 @@ bash scripts/build-fmu.sh || { built=no; failed+=("build-fmu"); }
 
 say "cargo test --workspace --release"
 cargo test --workspace --release || failed+=("cargo test")
+say "mutants --in-diff: the lines changed since HEAD~1 mutated, a missed mutant fails (docs/mutation.md)"
+bash scripts/mutants.sh --in-diff || failed+=("mutants --in-diff")
 
 if [ "$built" = yes ]; then
     say "pytest tests/python"
