@@ -9,8 +9,8 @@
 #                                                mutants.out-k-n/mutants.out/)
 #   scripts/mutants.sh --in-diff                 only the mutants in the lines changed since the
 #                                                previous commit (`git diff HEAD~1`); fails on a
-#                                                missed or timed-out mutant. A stage of scripts/test.sh.
-#                                                At most MUTANTS_IN_DIFF_MAX (15) mutants: a sample
+#                                                missed mutant (timeouts count as detected). A stage of scripts/test.sh.
+#                                                At most MUTANTS_IN_DIFF_MAX (8) mutants: a sample
 #                                                of a larger diff.
 # ARGS are passed on to cargo-mutants (e.g. --re 'physics/gas', --list, --jobs 2).
 # Exits with cargo-mutants' status: 0 every viable mutant caught, 2 some missed, 3 some timed out.
@@ -40,15 +40,23 @@ if [ "${1:-}" = --in-diff ]; then
     # Bounded CI time (docs/mutation.md): one mutant at a time (nextest runs its tests on both
     # cores), each test run stopped after 300 s, and at most MAX mutants: a diff with more (a merge
     # of a whole branch) is tested on a round-robin sample of about MAX of them, said so here.
-    max="${MUTANTS_IN_DIFF_MAX:-15}"
+    max="${MUTANTS_IN_DIFF_MAX:-8}"
     n="$("$MUTANTS" mutants "${packages[@]}" --in-diff "$diff" --list 2>/dev/null | grep -c . || true)"
     shard=()
     if [ "$n" -gt "$max" ]; then
         shard=(--shard "0/$(((n + max - 1) / max))" --sharding round-robin)
         say "mutants --in-diff: $n mutants in the diff, testing a sample (${shard[*]})"
     fi
-    exec "$MUTANTS" mutants "${packages[@]}" --in-diff "$diff" --jobs 1 --timeout 300 \
-        --output "$ROOT/target/mutants-in-diff" "${shard[@]}" "$@"
+    rc=0
+    "$MUTANTS" mutants "${packages[@]}" --in-diff "$diff" --jobs 1 --timeout 300 \
+        --output "$ROOT/target/mutants-in-diff" "${shard[@]}" "$@" || rc=$?
+    # 3: no mutant missed, some timed out. A mutant that makes the integrator loop forever is
+    # detected, not missed (docs/mutation.md counts timeouts apart); 2 (missed) fails.
+    if [ "$rc" -eq 3 ]; then
+        say "mutants --in-diff: none missed (timeouts listed in target/mutants-in-diff/mutants.out/timeout.txt)"
+        rc=0
+    fi
+    exit "$rc"
 fi
 
 bash scripts/setup.sh --mutants

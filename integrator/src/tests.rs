@@ -809,3 +809,52 @@ fn work_limit_stops_at_the_last_accepted_point() {
     assert!(r.is_ok(), "{r:?}");
     assert_eq!(t, 1.5);
 }
+
+/// Mutation testing (docs/mutation.md): after a sliver step, cut to end the interval at a small
+/// fraction of the proposal, the error estimate of that short step says nothing about the
+/// proposal (a 5th-order error shrinks like hs^5): the proposal is kept, not shrunk to the sliver.
+#[test]
+fn a_sliver_step_cut_to_the_interval_end_keeps_the_proposal() {
+    let (h, hs) = (1e-2, 1e-4);
+    // err 0.5 on the sliver: by itself it would suggest ~1.03 hs.
+    for err in [0.5, 0.9, 1e-3] {
+        let next = crate::controller::next_step(h, hs, err, true, false);
+        assert!(
+            next >= h,
+            "err {err}: next step {next:e} after a clipped sliver {hs:e}, proposal {h:e}"
+        );
+    }
+    // A clipped step not much shorter than the proposal does tell: a large error shrinks it.
+    let next = crate::controller::next_step(h, 0.8 * h, 0.9, true, false);
+    assert!(
+        next < h,
+        "next step {next:e} vs proposal {h:e} after err 0.9 on 0.8 h"
+    );
+}
+
+/// A step restored from a saved state that is negative or infinite means "choose
+/// automatically": it reads back as 0, and the run equals a fresh integrator's bit for bit.
+#[test]
+fn an_invalid_restored_step_means_automatic() {
+    let tol = tolerances(1e-8, 1e-8, f64::INFINITY);
+    let start = (0.0, [2.0, 0.0], 0);
+    let mut fresh = Integrator::new();
+    let (r0, _, x0, _, _) = integrate(&mut fresh, &VanDerPol, &tol, start, 0.5, 5);
+    r0.unwrap();
+    for bad in [-1e-3, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 0.0] {
+        let mut integ = Integrator::new();
+        integ.set_proposed_step(bad);
+        assert_eq!(
+            integ.proposed_step(),
+            0.0,
+            "set_proposed_step({bad}) reads back"
+        );
+        let (r, _, x, _, _) = integrate(&mut integ, &VanDerPol, &tol, start, 0.5, 5);
+        r.unwrap();
+        assert_eq!(
+            x.map(f64::to_bits),
+            x0.map(f64::to_bits),
+            "after set_proposed_step({bad})"
+        );
+    }
+}
