@@ -54,15 +54,16 @@ const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
 pub mod expected {
     use super::*;
 
-    /// The statuses of a valid fmi2DoStep that completes: fmi2OK, or fmi2Warning where the strut
-    /// reached the top-out or the bottoming stop during the step (§16.3). The driver does not
-    /// integrate the model, so it cannot tell beforehand whether a step meets a stop: both are
-    /// accepted, and nothing else. With physical events reported as fmi2OK this becomes `&[OK]`.
+    /// The statuses of a valid fmi2DoStep that completes: fmi2OK (every physical event), or
+    /// fmi2Warning where the step went beyond a limit of validity (§16.3: a stop penetration
+    /// beyond 0.01 s_max, the gas volume close to zero), which extreme but valid parameters and
+    /// inputs reach. The driver does not integrate the model, so it cannot tell beforehand
+    /// whether a step passes such a limit: both are accepted, and nothing else.
     pub const COMPLETED_STEP: &[fmi2Status] = &[OK, WARNING];
 
-    /// Is a step that would pass a stopTime defined in fmi2SetupExperiment refused with
-    /// fmi2Error? §16.3 does not say so (false: such a step is valid and must complete).
-    pub const REFUSES_STEPS_PAST_STOP_TIME: bool = false;
+    /// A step that would pass a stopTime defined in fmi2SetupExperiment is refused with
+    /// fmi2Error and changes nothing (§16.3).
+    pub const REFUSES_STEPS_PAST_STOP_TIME: bool = true;
 }
 
 /// Why a valid fmi2DoStep may end with fmi2Discard (docs/oleostrut.md §13.1 item 14, §14.5,
