@@ -103,10 +103,11 @@ fn random_call_sequences_keep_the_fmi_contract() {
     );
     // The run must reach the interesting places, or it proves little. Each counter must reach
     // a rate per run of about a third of the one measured with the default seed (600 runs:
-    // 43.6 completed steps, 0.62 warnings, 0.16 discards, 5.4 refused steps, 6.6
-    // initializations and 0.53 refused, 3.3 blobs accepted, 1.3 of them altered, 3.0 refused,
-    // 5.0 restored states, 6.0 resets per run; 80 runs of another seed give the same rates
-    // within 20 %), so that the 80-run pass of scripts/memcheck.sh checks them too.
+    // 43 completed steps, 0.16 warnings (only beyond a limit of validity, §16.3), 0.15
+    // discards, 5.3 refused steps, 6.7 initializations and 0.43 refused, 3.5 blobs accepted,
+    // 0.18 of them altered (the stop-time field of snapshot format 2 refuses most alterations
+    // near the header), 2.9 refused, 5.2 restored states, 6.1 resets per run), so that the
+    // 80-run pass of scripts/memcheck.sh checks them too.
     let need = |per_run: f64| (per_run * runs as f64).floor() as u64;
     let counters: [(&str, u64, f64); 11] = [
         ("completed steps", s.steps_ok, 15.0),
@@ -115,11 +116,11 @@ fn random_call_sequences_keep_the_fmi_contract() {
         ("initializations", s.initialized, 2.2),
         ("refused initializations", s.init_refused, 0.15),
         ("blobs accepted", s.blobs_accepted, 1.1),
-        ("altered blobs accepted", s.mutated_blobs_accepted, 0.4),
+        ("altered blobs accepted", s.mutated_blobs_accepted, 0.06),
         ("blobs refused", s.blobs_refused, 1.0),
         ("states restored", s.states_restored, 1.6),
         ("resets", s.resets, 2.0),
-        ("steps with a warning", s.steps_warning, 0.2),
+        ("steps with a warning", s.steps_warning, 0.05),
     ];
     let mut short = Vec::new();
     for (name, got, per_run) in counters {
