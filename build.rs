@@ -4,8 +4,13 @@
 //! (OleoStrutI). The table is checked (unique names and value references, units, bounds,
 //! dependencies), so an inconsistent table fails the build.
 
+// The export list (only the fmi2 functions): fmi2-export/src/symbols.rs.
+include!("fmi2-export/src/symbols.rs");
+
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=fmi2-export/src/symbols.rs");
+    fmi2_export_link_args();
     if std::env::var_os("CARGO_FEATURE_INTEGER_ENUMS").is_some() {
         model_description::xml::write_build_outputs(
             &oleostrut_table::integer::MODEL_INFO,

@@ -8,6 +8,7 @@
 # its path on stdout.
 #
 # Usage: scripts/portable.sh                 build, check, print the library's path
+#        scripts/portable.sh --tools         only install the pinned cargo-zigbuild and zig
 #        scripts/portable.sh --check FILE    check a built library, or the one inside an FMU
 set -euo pipefail
 # shellcheck source=scripts/lib.sh
@@ -46,14 +47,20 @@ if [ "${1:-}" = --check ]; then
     exit
 fi
 
+# The pins live here rather than in requirements.txt: only the FMU builds need them (100 MB of
+# zig); scripts/cross.sh uses them too (`portable.sh --tools`).
+install_tools() {
+    if ! "$VENV/bin/python" -m pip show -q cargo-zigbuild ziglang >/dev/null 2>&1 ||
+        [ "$("$VENV/bin/cargo-zigbuild" --version 2>/dev/null)" != "cargo-zigbuild ${ZIGBUILD_PIN#*==}" ] ||
+        [ "$("$VENV/bin/python" -m ziglang version 2>/dev/null)" != "${ZIGLANG_PIN#*==}" ]; then
+        say "installing $ZIGBUILD_PIN and $ZIGLANG_PIN into .venv"
+        PIP_NO_INPUT=1 "$VENV/bin/python" -m pip install -q --disable-pip-version-check "$ZIGBUILD_PIN" "$ZIGLANG_PIN"
+    fi
+}
+
 bash scripts/setup.sh
-# The pins live here rather than in requirements.txt: only this build needs them (100 MB of zig).
-if ! "$VENV/bin/python" -m pip show -q cargo-zigbuild ziglang >/dev/null 2>&1 ||
-    [ "$("$VENV/bin/cargo-zigbuild" --version 2>/dev/null)" != "cargo-zigbuild ${ZIGBUILD_PIN#*==}" ] ||
-    [ "$("$VENV/bin/python" -m ziglang version 2>/dev/null)" != "${ZIGLANG_PIN#*==}" ]; then
-    say "installing $ZIGBUILD_PIN and $ZIGLANG_PIN into .venv"
-    PIP_NO_INPUT=1 "$VENV/bin/python" -m pip install -q --disable-pip-version-check "$ZIGBUILD_PIN" "$ZIGLANG_PIN"
-fi
+install_tools
+[ "${1:-}" != --tools ] || exit 0
 # cargo-zigbuild finds zig as `python3 -m ziglang` through PATH.
 export PATH="$VENV/bin:$PATH"
 

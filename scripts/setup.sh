@@ -4,14 +4,64 @@
 #   - .venv with the pinned Python packages of requirements.txt and the `oleostrut` package of
 #     pyproject.toml in editable mode (skipped when its stamp matches),
 #   - checks that cargo is there (the Rust toolchain is not installed by this script).
-# Usage: setup.sh [--system | --python]   (default: both)
+#   - with --targets: the rustup targets of the FMU's three platforms (x86_64-pc-windows-gnu,
+#     x86_64-apple-darwin, aarch64-apple-darwin; linux64 is the host's),
+#   - with --wine: Debian's wine64, for the Windows tests (scripts/windows.sh),
+#   - with --importers: the independent importer fmi-sim (cargo install --locked, pinned) into
+#     target/tools (tests/python/test_importers.py; fmu-manipulation-toolbox is in requirements.txt).
+# Usage: setup.sh [--system | --python | --targets | --wine | --importers]   (default: system, python)
 # Idempotent and quiet: a second run does no network access and takes well under a second.
 set -euo pipefail
 # shellcheck source=scripts/lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 mode="${1:-all}"
-case "$mode" in all | --system | --python) ;; *) die "usage: setup.sh [--system | --python]" ;; esac
+case "$mode" in
+all | --system | --python | --targets | --wine | --importers) ;;
+*) die "usage: setup.sh [--system | --python | --targets | --wine | --importers]" ;;
+esac
+
+# The rustup targets of win64 and darwin64 (idempotent: only the missing ones are added). A
+# target that cannot be had is reported; the build then skips that platform (scripts/cross.sh).
+setup_targets() {
+    local t installed
+    installed="$(rustup target list --installed 2>/dev/null)" || die "rustup not found (the cross targets need it)"
+    for t in x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin; do
+        grep -qx "$t" <<<"$installed" && continue
+        say "rustup target add $t"
+        rustup target add "$t" >/dev/null 2>&1 || echo "warning: rustup target add $t failed" >&2
+    done
+}
+
+# Installs Debian packages (quiet; apt-get update only when something is missing).
+apt_install() {
+    local sudo=() log
+    if [ "$(id -u)" -ne 0 ]; then
+        command -v sudo >/dev/null 2>&1 || die "not root and no sudo: install $* by hand"
+        sudo=(sudo)
+    fi
+    say "installing $* (apt-get)"
+    export DEBIAN_FRONTEND=noninteractive
+    log="$("${sudo[@]}" apt-get update -qq 2>&1)" || { echo "$log" >&2; die "apt-get update failed"; }
+    log="$("${sudo[@]}" apt-get install -y -qq --no-install-recommends -o Dpkg::Use-Pty=0 "$@" 2>&1)" ||
+        { echo "$log" >&2; die "apt-get install $* failed"; }
+}
+
+setup_wine() {
+    command -v wine64 >/dev/null 2>&1 || [ -x /usr/lib/wine/wine64 ] || apt_install wine64
+}
+
+# fmi-sim, the rust-fmi project's simulator (FMI 2.0 and 3.0, ME and CS), built once per pinned
+# version into target/tools (the stamp names the version; its own target dir is kept for rebuilds).
+FMI_SIM_VERSION=0.7.0
+setup_importers() {
+    local root="$ROOT/target/tools" stamp="$ROOT/target/tools/.fmi-sim.stamp"
+    [ -x "$root/bin/fmi-sim" ] && [ "$(cat "$stamp" 2>/dev/null)" = "$FMI_SIM_VERSION" ] && return 0
+    say "cargo install --locked fmi-sim@$FMI_SIM_VERSION into $root (a few minutes, once)"
+    cargo install -q --locked "fmi-sim@$FMI_SIM_VERSION" --root "$root" \
+        --target-dir "$ROOT/target/tools-build" || die "cargo install fmi-sim@$FMI_SIM_VERSION failed"
+    echo "$FMI_SIM_VERSION" >"$stamp"
+}
 
 setup_system() {
     command -v cargo >/dev/null 2>&1 ||
@@ -64,5 +114,12 @@ setup_python() {
     echo "$want" >"$stamp"
 }
 
-[ "$mode" = --python ] || setup_system
-[ "$mode" = --system ] || setup_python
+case "$mode" in
+--targets) setup_targets ;;
+--wine) setup_wine ;;
+--importers) setup_importers ;;
+*)
+    [ "$mode" = --python ] || setup_system
+    [ "$mode" = --system ] || setup_python
+    ;;
+esac

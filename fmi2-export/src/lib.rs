@@ -15,6 +15,8 @@ pub mod logger;
 pub mod model;
 pub mod phase;
 pub mod snapshot;
+/// The export list of an FMU library (only the FMI 2.0 functions), for a model's `build.rs`.
+pub mod symbols;
 
 pub use export::embedded;
 pub use logger::Logger;

@@ -162,7 +162,30 @@ impl Library {
 }
 
 /// The model description embedded in an object file, with the file's format and word size.
+///
+/// A universal (fat) Mach-O library is read slice by slice: every slice must be 64-bit and carry
+/// the same model description.
 pub fn embedded_xml(bytes: &[u8]) -> Result<(String, BinaryFormat, bool), String> {
+    if let Ok(slices) = fat_slices(bytes) {
+        let mut found: Option<String> = None;
+        for (arch, slice) in &slices {
+            let (xml, format, is_64) =
+                embedded_xml(slice).map_err(|e| format!("its {arch} slice {e}"))?;
+            if format != BinaryFormat::MachO || !is_64 {
+                return Err(format!("its {arch} slice is not a 64-bit Mach-O library"));
+            }
+            match &found {
+                Some(x) if *x != xml => {
+                    return Err(format!(
+                        "its {arch} slice carries another model description than the first slice"
+                    ))
+                }
+                _ => found = Some(xml),
+            }
+        }
+        let xml = found.ok_or("is a universal Mach-O file without slices")?;
+        return Ok((xml, BinaryFormat::MachO, true));
+    }
     let file = object::File::parse(bytes)
         .map_err(|e| format!("not an ELF, PE or Mach-O library ({e})"))?;
     let format = file.format();
@@ -221,5 +244,35 @@ mod tests {
     fn not_an_object() {
         let err = embedded_xml(b"no object file here").unwrap_err();
         assert!(err.contains("not an ELF, PE or Mach-O library"), "{err}");
+    }
+}
+
+/// The slices of a universal (fat) Mach-O file, each with its architecture's name; an error for
+/// any other file.
+pub fn fat_slices(bytes: &[u8]) -> Result<Vec<(String, &[u8])>, String> {
+    use object::read::macho::{FatArch, MachOFatFile32, MachOFatFile64};
+    fn name(cpu: u32) -> String {
+        match cpu {
+            object::macho::CPU_TYPE_X86_64 => "x86_64".to_owned(),
+            object::macho::CPU_TYPE_ARM64 => "arm64".to_owned(),
+            other => format!("cputype {other:#x}"),
+        }
+    }
+    match object::FileKind::parse(bytes).map_err(|e| e.to_string())? {
+        object::FileKind::MachOFat32 => {
+            let fat = MachOFatFile32::parse(bytes).map_err(|e| e.to_string())?;
+            fat.arches()
+                .iter()
+                .map(|a| Ok((name(a.cputype()), a.data(bytes).map_err(|e| e.to_string())?)))
+                .collect()
+        }
+        object::FileKind::MachOFat64 => {
+            let fat = MachOFatFile64::parse(bytes).map_err(|e| e.to_string())?;
+            fat.arches()
+                .iter()
+                .map(|a| Ok((name(a.cputype()), a.data(bytes).map_err(|e| e.to_string())?)))
+                .collect()
+        }
+        _ => Err("not a universal Mach-O file".to_owned()),
     }
 }

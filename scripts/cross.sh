@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# Cross-builds the FMU binary for Windows or macOS with cargo-zigbuild (the pinned zig of
+# scripts/portable.sh, in .venv) and prints the library's path on stdout:
+#   win64     x86_64-pc-windows-gnu -> target/x86_64-pc-windows-gnu/release/oleostrut.dll
+#             (imports only system DLLs: the CRT is the Universal CRT, no MinGW runtime DLL)
+#   darwin64  a universal dylib: x86_64 (macOS 10.12 and later, Rust's own minimum) + arm64
+#             (macOS 11.0, the first on Apple silicon) -> target/darwin64/liboleostrut.dylib
+# Usage: scripts/cross.sh win64|darwin64 [-p PACKAGE]     (default package: oleostrut)
+#        scripts/cross.sh --available win64|darwin64      exit 0 when the rustup targets are there,
+#                                                         else print why not and exit 1
+# A platform whose rustup target is missing and cannot be added is refused with a plain message
+# (exit status 3), which scripts/build-fmu.sh reports and packages the other platforms.
+set -euo pipefail
+# shellcheck source=scripts/lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cd "$ROOT"
+
+targets_of() {
+    case "$1" in
+    win64) echo x86_64-pc-windows-gnu ;;
+    darwin64) echo x86_64-apple-darwin aarch64-apple-darwin ;;
+    *) die "unknown platform $1 (win64 or darwin64)" ;;
+    esac
+}
+
+# Prints the rustup targets of $1 that are not installed.
+missing_targets() {
+    local installed t
+    installed="$(rustup target list --installed 2>/dev/null || true)"
+    for t in $(targets_of "$1"); do
+        grep -qx "$t" <<<"$installed" || echo "$t"
+    done
+}
+
+if [ "${1:-}" = --available ]; then
+    m="$(missing_targets "${2:?usage: cross.sh --available win64|darwin64}")"
+    [ -z "$m" ] && exit 0
+    echo "rustup target(s) not installed: $(echo "$m" | tr '\n' ' ')(scripts/setup.sh --targets adds them)"
+    exit 1
+fi
+
+platform="${1:?usage: cross.sh win64|darwin64 [-p PACKAGE]}"
+package=oleostrut
+[ "${2:-}" != -p ] || package="${3:?-p needs a package}"
+bash scripts/setup.sh --targets >&2 || true
+missing="$(missing_targets "$platform")"
+if [ -n "$missing" ]; then
+    echo "error: cannot build $platform: rustup target(s) $(echo "$missing" | tr '\n' ' ')not available" >&2
+    exit 3
+fi
+# The pinned zig and cargo-zigbuild (installed by portable.sh).
+bash scripts/portable.sh --tools >&2
+export PATH="$VENV/bin:$PATH"
+zig_lib="$("$VENV/bin/python" -c 'import os, ziglang; print(os.path.dirname(ziglang.__file__))')/lib"
+# fmi-sys's bindgen parses the FMI headers for the target; the system libclang finds no C
+# headers for it, so zig's are given (type definitions only), with clang's resource headers.
+resource="$(ls -d /usr/lib/llvm-*/lib/clang/*/include 2>/dev/null | sort -V | tail -n 1)"
+[ -n "$resource" ] || die "no clang resource headers (libclang-common-*-dev)"
+
+target_dir="${CARGO_TARGET_DIR:-$ROOT/target}"
+[[ "$target_dir" = /* ]] || target_dir="$ROOT/$target_dir"
+name="${package//-/_}"
+case "$platform" in
+win64)
+    t=x86_64-pc-windows-gnu
+    say "cargo zigbuild --release -p $package --target $t"
+    env "BINDGEN_EXTRA_CLANG_ARGS_$t=-isystem $resource -isystem $zig_lib/libc/include/any-windows-any" \
+        cargo zigbuild --release -p "$package" --target "$t" >&2
+    lib="$target_dir/$t/release/$name.dll"
+    ;;
+darwin64)
+    # One build per slice, each with its own minimum macOS (one MACOSX_DEPLOYMENT_TARGET for
+    # both, as `--target universal2-apple-darwin` takes, finds no arm64 C headers below 11.0),
+    # then lipo (llvm-lipo, Debian's llvm).
+    lipo="$(command -v llvm-lipo || ls /usr/bin/llvm-lipo-* 2>/dev/null | sort -V | tail -n 1)"
+    [ -n "$lipo" ] || die "no llvm-lipo (Debian package llvm): scripts/setup.sh installs it"
+    slices=()
+    for t in x86_64-apple-darwin:10.12 aarch64-apple-darwin:11.0; do
+        min="${t#*:}" t="${t%:*}"
+        say "cargo zigbuild --release -p $package --target $t (MACOSX_DEPLOYMENT_TARGET=$min)"
+        env "MACOSX_DEPLOYMENT_TARGET=$min" \
+            "BINDGEN_EXTRA_CLANG_ARGS_$t=-isystem $resource -isystem $zig_lib/libc/include/any-darwin-any" \
+            cargo zigbuild --release -p "$package" --target "$t" >&2
+        slices+=("$target_dir/$t/release/lib$name.dylib")
+    done
+    lib="$target_dir/darwin64/lib$name.dylib"
+    mkdir -p "$(dirname "$lib")"
+    "$lipo" -create "${slices[@]}" -output "$lib"
+    ;;
+*) die "unknown platform $platform (win64 or darwin64)" ;;
+esac
+[ -f "$lib" ] || die "cargo zigbuild did not produce $lib"
+echo "$lib"
