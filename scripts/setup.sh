@@ -4,7 +4,7 @@
 #   - .venv with the pinned Python packages of requirements.txt and the `oleostrut` package of
 #     pyproject.toml in editable mode (skipped when its stamp matches),
 #   - checks that cargo is there (the Rust toolchain is not installed by this script).
-#   - with --targets: the rustup targets of the FMU's three platforms (x86_64-pc-windows-gnu,
+#   - (default, or --targets alone) the rustup targets of the FMU's three platforms (x86_64-pc-windows-gnu,
 #     x86_64-apple-darwin, aarch64-apple-darwin; linux64 is the host's),
 #   - with --wine: Debian's wine64, for the Windows tests (scripts/windows.sh),
 #   - with --importers: the independent importer fmi-sim (cargo install --locked, pinned) into
@@ -31,6 +31,9 @@ setup_targets() {
         say "rustup target add $t"
         rustup target add "$t" >/dev/null 2>&1 || echo "warning: rustup target add $t failed" >&2
     done
+    # llvm-strip (every packaged binary) and llvm-lipo (the universal darwin64 dylib).
+    { command -v llvm-strip && command -v llvm-lipo || ls /usr/bin/llvm-lipo-*; } >/dev/null 2>&1 ||
+        apt_install llvm
 }
 
 # Installs Debian packages (quiet; apt-get update only when something is missing).
@@ -121,5 +124,6 @@ case "$mode" in
 *)
     [ "$mode" = --python ] || setup_system
     [ "$mode" = --system ] || setup_python
+    [ "$mode" != all ] || setup_targets
     ;;
 esac

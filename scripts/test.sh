@@ -23,6 +23,8 @@ say "cargo test --workspace --release"
 cargo test --workspace --release || failed+=("cargo test")
 
 if [ "$built" = yes ]; then
+    # fmi-sim for tests/python/test_importers.py (built once per pinned version into target/tools).
+    bash scripts/setup.sh --importers || failed+=("setup importers")
     say "pytest tests/python"
     "$VENV/bin/python" -m pytest tests/python -q || failed+=("pytest")
     say "pytest tests/docs (citations resolve inside docs/, interface tables match the FMU)"
@@ -31,6 +33,10 @@ if [ "$built" = yes ]; then
     "$VENV/bin/python" -m pytest tests/studies -q || failed+=("pytest studies")
     say "portability: the packaged binary needs glibc <= 2.17 and only basic system libraries"
     bash scripts/portable.sh --check "$FMU" || failed+=("portability")
+    say "windows: the win64 binary under Wine (C-API tests; landing and bump equal to linux64)"
+    rc=0
+    bash scripts/windows.sh || rc=$?
+    [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || failed+=("windows")
     say "memory: the FMPy tests and a fuzz run under valgrind"
     bash scripts/memcheck.sh || failed+=("memcheck")
     say "co-simulation: scripts/cosim.sh --test"

@@ -84,7 +84,12 @@ pub fn library_path(name: &str) -> PathBuf {
     // only `cargo build` also copies it up to target/<profile>. The deps copy is the fresh one.
     let exe = std::env::current_exe().expect("test executable path");
     let deps = exe.parent().expect("target/<profile>/deps");
-    let file = format!("lib{name}.so");
+    // lib<name>.so; <name>.dll when the tests are built for Windows (scripts/windows.sh, Wine).
+    let file = format!(
+        "{}{name}{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    );
     let candidates = [
         deps.join(&file),
         deps.parent().expect("target/<profile>").join(&file),

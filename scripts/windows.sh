@@ -1,0 +1,128 @@
+#!/usr/bin/env bash
+# The Windows binary of target/fmu/OleoStrut.fmu tested for real, under Wine (Debian's wine64,
+# installed by `setup.sh --wine`): the test runner tests/windows (crate fmu-series) is built for
+# x86_64-pc-windows-gnu and natively; the Windows runner loads binaries/win64/OleoStrut.dll with
+# LoadLibrary under Wine, the native one binaries/linux64/OleoStrut.so with dlopen; both run the
+# default landing and the semi-prepared bump through the FMI 2.0 C API and print strut.force at
+# every communication point (as f64 bits). The two must agree to 1e-9 of the peak force with the
+# same statuses; the script prints the difference (points bit-identical, largest |difference|
+# relative to the peak, both peaks).
+# Wine 8 lacks bcryptprimitives.dll (Rust's std imports ProcessPrng): a stub that forwards to
+# advapi32's SystemFunction036 is built beside the runner (tests/windows/stub; test set-up only).
+# Then the C-API integration tests (tests/*.rs but memory.rs) are built for Windows and run under
+# Wine against the Windows build of the library.
+# A private WINEPREFIX under target/wine; WINEDEBUG=-all.
+# Usage: scripts/windows.sh [FMU]      exit 0: equal; 1: different or failed; 77: skipped (reason)
+set -euo pipefail
+# shellcheck source=scripts/lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+cd "$ROOT"
+
+fmu="${1:-$FMU}"
+skip() { echo "SKIPPED: $*" >&2; exit 77; }
+[ -f "$fmu" ] || die "no $fmu: run scripts/build-fmu.sh first"
+reason="$(bash scripts/cross.sh --available win64)" || skip "$reason"
+bash scripts/setup.sh --wine
+wine=/usr/lib/wine/wine64
+command -v wine64 >/dev/null 2>&1 && wine="$(command -v wine64)"
+[ -x "$wine" ] || die "no wine64 after setup.sh --wine"
+bash scripts/portable.sh --tools >&2
+export PATH="$VENV/bin:$PATH"
+
+work="$ROOT/target/wine"
+mkdir -p "$work/run"
+"$VENV/bin/python" - "$fmu" "$work/run" <<'PY'
+import sys, zipfile, re
+z = zipfile.ZipFile(sys.argv[1])
+for name in ("binaries/win64/OleoStrut.dll", "binaries/linux64/OleoStrut.so"):
+    open(f"{sys.argv[2]}/{name.rsplit('/', 1)[1]}", "wb").write(z.read(name))
+guid = re.search(r'guid="([^"]+)"', z.read("modelDescription.xml").decode()).group(1)
+open(f"{sys.argv[2]}/guid", "w").write(guid)
+PY
+guid="$(cat "$work/run/guid")"
+
+say "building the test runner (fmu-series) natively and for x86_64-pc-windows-gnu"
+cargo build -q --release -p fmu-series
+cargo zigbuild -q --release -p fmu-series --target x86_64-pc-windows-gnu 2>/dev/null
+target_dir="${CARGO_TARGET_DIR:-$ROOT/target}"
+cp "$target_dir/x86_64-pc-windows-gnu/release/fmu-series.exe" "$work/run/"
+stub="$work/run/bcryptprimitives.dll"
+if [ ! -f "$stub" ] || [ tests/windows/stub/bcryptprimitives.c -nt "$stub" ]; then
+    "$VENV/bin/python" -m ziglang cc -target x86_64-windows-gnu -shared -O2 \
+        -o "$stub" tests/windows/stub/bcryptprimitives.c -ladvapi32
+fi
+
+say "landing and bump: native (linux64) and under Wine (win64)"
+"$target_dir/release/fmu-series" "$work/run/OleoStrut.so" "$guid" >"$work/linux64.txt" 2>"$work/linux64.log" ||
+    { cat "$work/linux64.log" >&2; die "the native runner failed"; }
+export WINEPREFIX="$work/prefix" WINEDEBUG=-all WINEDLLOVERRIDES="mscoree,mshtml=" DISPLAY=
+"$wine" "$work/run/fmu-series.exe" 'Z:'"${work//\//\\}"'\run\OleoStrut.dll' "$guid" \
+    >"$work/win64.txt" 2>"$work/win64.log" || { cat "$work/win64.log" >&2; die "the runner failed under Wine"; }
+tr -d '\r' <"$work/win64.txt" >"$work/win64.unix.txt"
+
+compare=0
+{
+"$VENV/bin/python" - "$work/linux64.txt" "$work/win64.unix.txt" <<'PY'
+import struct, sys
+def read(p):
+    rows = [l.split() for l in open(p) if l.strip()]
+    return [(r[0], r[1], r[2], int(r[4])) for r in rows]
+lin, win = read(sys.argv[1]), read(sys.argv[2])
+if len(lin) != len(win):
+    sys.exit(f"linux64 gave {len(lin)} points, win64 {len(win)}")
+f = lambda h: struct.unpack(">d", bytes.fromhex(h))[0]
+# The two C runtimes' libm (glibc; the Universal CRT) round pow/exp differently in the last bit,
+# so the series agree to rounding, not bit for bit: the bound is the importers' (1e-9 of the peak).
+BOUND = 1e-9
+bad = False
+for case in ("landing", "bump"):
+    a = [r for r in lin if r[0] == case]
+    b = [r for r in win if r[0] == case]
+    peak = max(abs(f(r[2])) for r in a)
+    same = sum(x[2] == y[2] for x, y in zip(a, b))
+    diff = max(abs(f(x[2]) - f(y[2])) for x, y in zip(a, b))
+    status = all(x[3] == y[3] for x, y in zip(a, b))
+    peak_a = max(f(r[2]) for r in a)
+    peak_b = max(f(r[2]) for r in b)
+    print(f"{case}: {len(a)} points, {same} bit-identical, max |F_win - F_linux| = {diff:.3e} N"
+          f" = {diff / peak:.3e} of the peak (bound {BOUND:g}); peak {peak_a!r} N (linux64),"
+          f" {peak_b!r} N (win64); statuses equal: {status}")
+    bad = bad or diff > BOUND * peak or not status
+sys.exit("win64 (Wine) differs from linux64" if bad else 0)
+PY
+} || compare=1
+
+# The C-API integration tests (tests/*.rs through tests/support's loader) built for Windows and
+# run under Wine against the Windows build of the library (the packaged one, unstripped: the
+# tests load the cdylib cargo builds beside them). memory.rs is left out: it reads Linux's
+# /proc and glibc's mallinfo2.
+TESTS=(c_api abuse events_log parameters_api parameter_effects attachment_drive tolerance energy_independent fuzz_api)
+t=x86_64-pc-windows-gnu
+zig_lib="$("$VENV/bin/python" -c 'import os, ziglang; print(os.path.dirname(ziglang.__file__))')/lib"
+resource="$(ls -d /usr/lib/llvm-*/lib/clang/*/include 2>/dev/null | sort -V | tail -n 1)"
+say "building the C-API tests for $t: ${TESTS[*]}"
+args=()
+for name in "${TESTS[@]}"; do args+=(--test "$name"); done
+env "BINDGEN_EXTRA_CLANG_ARGS_$t=-isystem $resource -isystem $zig_lib/libc/include/any-windows-any" \
+    cargo-zigbuild test -q --release --target "$t" -p oleostrut "${args[@]}" --no-run \
+    --message-format=json 2>/dev/null >"$work/tests.json"
+mapfile -t exes < <("$VENV/bin/python" -c '
+import json, sys
+for line in open(sys.argv[1]):
+    m = json.loads(line)
+    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["kind"] == ["test"]:
+        print(m["executable"])' "$work/tests.json")
+[ "${#exes[@]}" -eq "${#TESTS[@]}" ] || die "expected ${#TESTS[@]} test executables, got ${#exes[@]}"
+cp "$stub" "$(dirname "${exes[0]}")/"
+failed=()
+for exe in "${exes[@]}"; do
+    name="$(basename "$exe" .exe)"
+    if "$wine" "$exe" -q >"$work/$name.log" 2>&1; then
+        echo "win64 under Wine: ${name%-*}: $(tr -d '\r' <"$work/$name.log" | grep '^test result' | tail -n 1)"
+    else
+        tr -d '\r' <"$work/$name.log" | tail -n 30 >&2
+        failed+=("${name%-*}")
+    fi
+done
+[ "${#failed[@]}" -eq 0 ] || { echo "C-API tests failing under Wine: ${failed[*]}" >&2; exit 1; }
+[ "$compare" -eq 0 ] || exit 1
