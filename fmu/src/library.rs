@@ -222,31 +222,6 @@ pub fn embedded_xml(bytes: &[u8]) -> Result<(String, BinaryFormat, bool), String
     Ok((xml.to_owned(), format, file.is_64()))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn platforms() {
-        for p in Platform::ALL {
-            assert_eq!(Platform::parse(p.folder()), Some(p));
-        }
-        assert_eq!(Platform::parse("linux"), None);
-        assert_eq!(Platform::Linux64.archive_path("M"), "binaries/linux64/M.so");
-        assert_eq!(Platform::Win64.archive_path("M"), "binaries/win64/M.dll");
-        assert_eq!(
-            Platform::Darwin64.archive_path("M"),
-            "binaries/darwin64/M.dylib"
-        );
-    }
-
-    #[test]
-    fn not_an_object() {
-        let err = embedded_xml(b"no object file here").unwrap_err();
-        assert!(err.contains("not an ELF, PE or Mach-O library"), "{err}");
-    }
-}
-
 /// The slices of a universal (fat) Mach-O file, each with its architecture's name; an error for
 /// any other file.
 pub fn fat_slices(bytes: &[u8]) -> Result<Vec<(String, &[u8])>, String> {
@@ -274,5 +249,30 @@ pub fn fat_slices(bytes: &[u8]) -> Result<Vec<(String, &[u8])>, String> {
                 .collect()
         }
         _ => Err("not a universal Mach-O file".to_owned()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn platforms() {
+        for p in Platform::ALL {
+            assert_eq!(Platform::parse(p.folder()), Some(p));
+        }
+        assert_eq!(Platform::parse("linux"), None);
+        assert_eq!(Platform::Linux64.archive_path("M"), "binaries/linux64/M.so");
+        assert_eq!(Platform::Win64.archive_path("M"), "binaries/win64/M.dll");
+        assert_eq!(
+            Platform::Darwin64.archive_path("M"),
+            "binaries/darwin64/M.dylib"
+        );
+    }
+
+    #[test]
+    fn not_an_object() {
+        let err = embedded_xml(b"no object file here").unwrap_err();
+        assert!(err.contains("not an ELF, PE or Mach-O library"), "{err}");
     }
 }

@@ -15,6 +15,14 @@ use libloading::{Library, Symbol};
 use oleostrut_table::vr;
 
 type Component = *mut c_void;
+/// (name, Integer start values, Real start values, stop time, road).
+type Case<'a> = (
+    &'static str,
+    Vec<(u32, c_int)>,
+    Vec<(u32, f64)>,
+    f64,
+    &'a dyn Fn(f64) -> (f64, f64),
+);
 type Status = c_int;
 const OK: Status = 0;
 
@@ -210,13 +218,7 @@ fn main() -> ExitCode {
         }
     };
     const STATIC: c_int = 2;
-    let cases: [(
-        &str,
-        Vec<(u32, c_int)>,
-        Vec<(u32, f64)>,
-        f64,
-        &dyn Fn(f64) -> (f64, f64),
-    ); 2] = [
+    let cases: [Case; 2] = [
         ("landing", vec![], vec![], 1.5, &flat),
         (
             "bump",
