@@ -152,7 +152,10 @@ def fmi_sim(fmu, tmp_path, name, init=(), input_rows=None, stop=STOP):
         with open(inp, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["time", "road.height", "road.rate"])
-            w.writerows((repr(a), repr(b), repr(c)) for a, b, c in zip(*input_rows, strict=True))
+            w.writerows(
+                (repr(float(a)), repr(float(b)), repr(float(c)))
+                for a, b, c in zip(*input_rows, strict=True)
+            )
         cmd[3:3] = ["-i", str(inp)]
     # --output-interval is the communication step (--step is ignored in co-simulation);
     # -n 0: a row at every step.
@@ -168,7 +171,11 @@ def fmi_sim(fmu, tmp_path, name, init=(), input_rows=None, stop=STOP):
     with open(out, newline="") as f:
         rows = list(csv.reader(f))
     header = [h.strip().strip('"') for h in rows[0]]
-    data = np.array([[float(x) for x in r] for r in rows[1:] if r], dtype=float)
+    # Boolean outputs are written as true/false.
+    value = {"true": 1.0, "false": 0.0}
+    data = np.array(
+        [[value[x] if x in value else float(x) for x in r] for r in rows[1:] if r], dtype=float
+    )
     return {h: data[:, i] for i, h in enumerate(header)}, run.stderr
 
 
