@@ -5,6 +5,10 @@
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$ROOT/.venv"
 FMU="$ROOT/target/fmu/OleoStrut.fmu"
+# Tools built from crates.io (fmi-sim, cargo-mutants; scripts/setup.sh): a per-user cache outside
+# the checkout, shared by every clone on the machine. Exported for the tests that run them.
+export OLEOSTRUT_TOOLS="${OLEOSTRUT_TOOLS:-${XDG_CACHE_HOME:-$HOME/.cache}/oleostrut/tools}"
+TOOLS="$OLEOSTRUT_TOOLS"
 LIBRARY="$ROOT/target/release/liboleostrut.so"
 # bindgen (through fmi-sys) needs libclang; libclang1-14 alone lacks the clang headers (stddef.h).
 LIBCLANG_PACKAGES=(libclang1-14 libclang-common-14-dev)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Mutation testing of the strut model (src/strut: physics, dynamics, initial, params, validate,
 # the FMI binding fmu.rs) and the integrator crate hybrid-ode, with cargo-mutants (pinned,
-# installed into target/tools by `scripts/setup.sh --mutants`). Configuration: .cargo/mutants.toml;
+# installed into $TOOLS (scripts/lib.sh) by `scripts/setup.sh --mutants`). Configuration: .cargo/mutants.toml;
 # the campaign's score and surviving mutants: docs/mutation.md.
 #
 #   scripts/mutants.sh [--shard k/n] [ARGS...]   the whole campaign (or shard k of n, k = 0..n-1),
@@ -19,7 +19,7 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cd "$ROOT"
 
-MUTANTS="$ROOT/target/tools/bin/cargo-mutants"
+MUTANTS="$TOOLS/bin/cargo-mutants"
 packages=(--package oleostrut --package hybrid-ode)
 
 if [ "${1:-}" = --in-diff ]; then

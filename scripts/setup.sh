@@ -4,29 +4,60 @@
 #   - .venv with the pinned Python packages of requirements.txt and the `oleostrut` package of
 #     pyproject.toml in editable mode (skipped when its stamp matches),
 #   - checks that cargo is there (the Rust toolchain is not installed by this script),
-#   - with --mutants only: cargo-mutants, pinned, into target/tools (for scripts/mutants.sh).
-# Usage: setup.sh [--system | --python | --mutants]   (default: system and python)
+#   - (default, or --targets alone) the rustup targets of the FMU's three platforms (x86_64-pc-windows-gnu,
+#     x86_64-apple-darwin, aarch64-apple-darwin; linux64 is the host's),
+#   - with --wine: Debian's wine64, for the Windows tests (scripts/windows.sh),
+#   - with --importers: the independent importer fmi-sim (cargo install --locked, pinned) into
+#     $TOOLS (tests/python/test_importers.py; fmu-manipulation-toolbox is in requirements.txt),
+#   - with --mutants: cargo-mutants, pinned, into $TOOLS (scripts/mutants.sh).
+# $TOOLS (scripts/lib.sh) is a per-user cache outside the checkout, so that a fresh clone on a
+# machine that built them once does not build them again; each is rebuilt when its pin changes.
+# Usage: setup.sh [--system | --python | --targets | --wine | --importers | --mutants]
+#        (default: system, python, targets)
 # Idempotent and quiet: a second run does no network access and takes well under a second.
 set -euo pipefail
 # shellcheck source=scripts/lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 mode="${1:-all}"
-case "$mode" in all | --system | --python | --mutants) ;; *) die "usage: setup.sh [--system | --python | --mutants]" ;; esac
+case "$mode" in
+all | --system | --python | --targets | --wine | --importers | --mutants) ;;
+*) die "usage: setup.sh [--system | --python | --targets | --wine | --importers | --mutants]" ;;
+esac
 
-# cargo-mutants, pinned (docs/mutation.md): built once into target/tools, reinstalled only when the
-# version there is not the pinned one.
-MUTANTS_VERSION=27.1.0
-setup_mutants() {
-    local bin="$ROOT/target/tools/bin/cargo-mutants"
-    [ -x "$bin" ] && [ "$("$bin" mutants --version 2>/dev/null)" = "cargo-mutants $MUTANTS_VERSION" ] && return 0
-    say "installing cargo-mutants $MUTANTS_VERSION into target/tools (cargo install)"
-    cargo install -q --locked "cargo-mutants@$MUTANTS_VERSION" --root "$ROOT/target/tools"
+# The rustup targets of win64 and darwin64 (idempotent: only the missing ones are added). A
+# target that cannot be had is reported; the build then skips that platform (scripts/cross.sh).
+setup_targets() {
+    local t installed
+    installed="$(rustup target list --installed 2>/dev/null)" || die "rustup not found (the cross targets need it)"
+    for t in x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin; do
+        grep -qx "$t" <<<"$installed" && continue
+        say "rustup target add $t"
+        rustup target add "$t" >/dev/null 2>&1 || echo "warning: rustup target add $t failed" >&2
+    done
+    # llvm-strip (every packaged binary) and llvm-lipo (the universal darwin64 dylib).
+    { command -v llvm-strip && command -v llvm-lipo || ls /usr/bin/llvm-lipo-*; } >/dev/null 2>&1 ||
+        apt_install llvm
 }
-if [ "$mode" = --mutants ]; then
-    setup_mutants
-    exit 0
-fi
+
+setup_wine() {
+    command -v wine64 >/dev/null 2>&1 || [ -x /usr/lib/wine/wine64 ] || apt_install wine64
+}
+
+# A tool from crates.io, pinned, built once into $TOOLS (its stamp names the version).
+cargo_tool() {
+    local crate="$1" version="$2" stamp="$TOOLS/.$1.stamp"
+    [ -x "$TOOLS/bin/$crate" ] && [ "$(cat "$stamp" 2>/dev/null)" = "$version" ] && return 0
+    say "cargo install --locked $crate@$version into $TOOLS (minutes, once per version)"
+    cargo install -q --locked "$crate@$version" --root "$TOOLS" --target-dir "$TOOLS/build" ||
+        die "cargo install $crate@$version failed"
+    echo "$version" >"$stamp"
+}
+
+# fmi-sim, the rust-fmi project's simulator (FMI 2.0 and 3.0, ME and CS); cargo-mutants
+# (docs/mutation.md).
+FMI_SIM_VERSION=0.7.0
+MUTANTS_VERSION=27.1.0
 
 setup_system() {
     command -v cargo >/dev/null 2>&1 ||
@@ -79,5 +110,14 @@ setup_python() {
     echo "$want" >"$stamp"
 }
 
-[ "$mode" = --python ] || setup_system
-[ "$mode" = --system ] || setup_python
+case "$mode" in
+--targets) setup_targets ;;
+--wine) setup_wine ;;
+--importers) cargo_tool fmi-sim "$FMI_SIM_VERSION" ;;
+--mutants) cargo_tool cargo-mutants "$MUTANTS_VERSION" ;;
+*)
+    [ "$mode" = --python ] || setup_system
+    [ "$mode" = --system ] || setup_python
+    [ "$mode" != all ] || setup_targets
+    ;;
+esac
