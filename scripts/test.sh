@@ -25,7 +25,7 @@ say "mutants --in-diff: the lines changed since HEAD~1 mutated, a missed mutant 
 bash scripts/mutants.sh --in-diff || failed+=("mutants --in-diff")
 
 if [ "$built" = yes ]; then
-    # fmi-sim for tests/python/test_importers.py (built once per pinned version into the tools cache, scripts/lib.sh).
+    # fmi-sim for tests/python/test_importers.py (built once per pinned version: scripts/setup.sh).
     bash scripts/setup.sh --importers || failed+=("setup importers")
     say "pytest tests/python"
     "$VENV/bin/python" -m pytest tests/python -q || failed+=("pytest")
