@@ -42,9 +42,13 @@ REL = 1e-9  # of the peak |strut.force|
 STATIC = 2  # initial.condition: static equilibrium
 
 
-def fmpy_run(path, start_values=None, input=None, stop=STOP, output=("strut.force",)):
+def fmpy_run(
+    path, start_values=None, input=None, stop=STOP, output=("strut.force",), categories=None
+):
     """simulate_fmu with validate=True; returns (result, the FMI calls that returned a status above
-    OK and the messages logged with one: a container returns OK for what its FMUs warned of)."""
+    OK and the messages logged with one: a container returns OK for what its FMUs warned of).
+    With `categories`, only messages logged under one of them count: a container also logs its
+    own banners (with a status above OK), which say nothing about the FMUs inside it."""
     above_ok = []
 
     def call_logger(message):
@@ -56,7 +60,7 @@ def fmpy_run(path, start_values=None, input=None, stop=STOP, output=("strut.forc
 
     def logger(env, instance, status, category, message):
         # What the FMU (or an FMU inside a container) logged with a status above OK.
-        if status > 0:
+        if status > 0 and (categories is None or category.decode() in categories):
             above_ok.append(f"logged status {status} [{category.decode()}]: {message.decode()}")
 
     result = fmpy.simulate_fmu(
@@ -258,7 +262,9 @@ def container(fmu, tmp_path_factory):
     )
     print(run.stdout[-1500:], run.stderr[-1500:])
     assert run.returncode == 0 and (work / "TwoStruts.fmu").exists()
-    return fmpy_run(work / "TwoStruts.fmu", output=[f"{n}_force" for n in SINKS])
+    # OleoStrut's own messages carry one of its declared log categories.
+    ours = {c.name for c in fmpy.read_model_description(str(fmu)).logCategories}
+    return fmpy_run(work / "TwoStruts.fmu", output=[f"{n}_force" for n in SINKS], categories=ours)
 
 
 def test_container_of_two_struts_gives_each_standalone_result(fmu, container):
