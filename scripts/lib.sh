@@ -39,3 +39,18 @@ apt_install() {
     log="$("${sudo[@]}" apt-get install -y -qq --no-install-recommends -o Dpkg::Use-Pty=0 "$@" 2>&1)" ||
         { echo "$log" >&2; die "apt-get install $* failed"; }
 }
+
+# The workbench/report scripts: set up, build the FMU unless --fmu is given, then run
+# `oleostrut COMMAND "$@"` from the root. Usage: run_oleostrut COMMAND "$@".
+run_oleostrut() {
+    local command="$1" arg given_fmu=
+    shift
+    cd "$ROOT"
+    bash scripts/setup.sh
+    for arg in "$@"; do
+        case "$arg" in --fmu | --fmu=*) given_fmu=yes ;; esac
+    done
+    [ -n "$given_fmu" ] || bash scripts/build-fmu.sh >/dev/null
+    say "oleostrut $command $*"
+    "$VENV/bin/oleostrut" "$command" "$@"
+}

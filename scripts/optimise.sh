@@ -7,13 +7,4 @@
 set -euo pipefail
 # shellcheck source=scripts/lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-cd "$ROOT"
-
-bash scripts/setup.sh
-for arg in "$@"; do
-    case "$arg" in --fmu | --fmu=*) given_fmu=yes ;; esac
-done
-[ -n "${given_fmu:-}" ] || bash scripts/build-fmu.sh >/dev/null
-
-say "oleostrut optimise $*"
-"$VENV/bin/oleostrut" optimise "$@"
+run_oleostrut optimise "$@"

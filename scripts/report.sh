@@ -10,14 +10,4 @@
 set -euo pipefail
 # shellcheck source=scripts/lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
-cd "$ROOT"
-
-bash scripts/setup.sh
-# Build the FMU unless another one is given with --fmu.
-for arg in "$@"; do
-    case "$arg" in --fmu | --fmu=*) given_fmu=yes ;; esac
-done
-[ -n "${given_fmu:-}" ] || bash scripts/build-fmu.sh >/dev/null
-
-say "oleostrut report $*"
-"$VENV/bin/oleostrut" report "$@"
+run_oleostrut report "$@"
