@@ -225,7 +225,7 @@ pub fn embedded_xml(bytes: &[u8]) -> Result<(String, BinaryFormat, bool), String
 /// The slices of a universal (fat) Mach-O file, each with its architecture's name; an error for
 /// any other file.
 pub fn fat_slices(bytes: &[u8]) -> Result<Vec<(String, &[u8])>, String> {
-    use object::read::macho::{FatArch, MachOFatFile32, MachOFatFile64};
+    use object::read::macho::{FatArch, MachOFatFile, MachOFatFile32, MachOFatFile64};
     fn name(cpu: u32) -> String {
         match cpu {
             object::macho::CPU_TYPE_X86_64 => "x86_64".to_owned(),
@@ -233,21 +233,24 @@ pub fn fat_slices(bytes: &[u8]) -> Result<Vec<(String, &[u8])>, String> {
             other => format!("cputype {other:#x}"),
         }
     }
+    fn slices<'a, Fat: FatArch>(
+        fat: MachOFatFile<'a, Fat>,
+        bytes: &'a [u8],
+    ) -> Result<Vec<(String, &'a [u8])>, String> {
+        fat.arches()
+            .iter()
+            .map(|a| Ok((name(a.cputype()), a.data(bytes).map_err(|e| e.to_string())?)))
+            .collect()
+    }
     match object::FileKind::parse(bytes).map_err(|e| e.to_string())? {
-        object::FileKind::MachOFat32 => {
-            let fat = MachOFatFile32::parse(bytes).map_err(|e| e.to_string())?;
-            fat.arches()
-                .iter()
-                .map(|a| Ok((name(a.cputype()), a.data(bytes).map_err(|e| e.to_string())?)))
-                .collect()
-        }
-        object::FileKind::MachOFat64 => {
-            let fat = MachOFatFile64::parse(bytes).map_err(|e| e.to_string())?;
-            fat.arches()
-                .iter()
-                .map(|a| Ok((name(a.cputype()), a.data(bytes).map_err(|e| e.to_string())?)))
-                .collect()
-        }
+        object::FileKind::MachOFat32 => slices(
+            MachOFatFile32::parse(bytes).map_err(|e| e.to_string())?,
+            bytes,
+        ),
+        object::FileKind::MachOFat64 => slices(
+            MachOFatFile64::parse(bytes).map_err(|e| e.to_string())?,
+            bytes,
+        ),
         _ => Err("not a universal Mach-O file".to_owned()),
     }
 }

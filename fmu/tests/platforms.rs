@@ -89,22 +89,25 @@ fn assert_stripped_with_description(what: &str, bytes: &[u8]) {
     );
 }
 
+/// The packaged binary of `platform` (None when it is not packaged), checked to export exactly the
+/// FMI 2.0 functions and to be stripped with the description embedded.
+fn checked_binary(platform: &str, file: &str) -> Option<Vec<u8>> {
+    let bytes = packaged(platform, file)?;
+    assert_exactly_fmi2(platform, &bytes);
+    assert_stripped_with_description(platform, &bytes);
+    Some(bytes)
+}
+
 #[test]
 fn linux64_exports_only_fmi2_and_is_stripped() {
-    let Some(so) = packaged("linux64", "OleoStrut.so") else {
-        return;
-    };
-    assert_exactly_fmi2("linux64", &so);
-    assert_stripped_with_description("linux64", &so);
+    checked_binary("linux64", "OleoStrut.so");
 }
 
 #[test]
 fn win64_exports_only_fmi2_and_imports_only_system_dlls() {
-    let Some(dll) = packaged("win64", "OleoStrut.dll") else {
+    let Some(dll) = checked_binary("win64", "OleoStrut.dll") else {
         return;
     };
-    assert_exactly_fmi2("win64", &dll);
-    assert_stripped_with_description("win64", &dll);
     let file = object::File::parse(&*dll).unwrap();
     let dlls: BTreeSet<String> = file
         .imports()
