@@ -115,20 +115,7 @@ impl Fmu {
             .collect()
     }
     fn state_bytes(&self) -> Vec<u8> {
-        unsafe {
-            let mut s: fmi2FMUstate = ptr::null_mut();
-            assert_eq!(lib().fmi2GetFMUstate(self.c, &mut s), OK);
-            let mut n = 0usize;
-            assert_eq!(lib().fmi2SerializedFMUstateSize(self.c, s, &mut n), OK);
-            let mut bytes = vec![0u8; n];
-            assert_eq!(
-                lib().fmi2SerializeFMUstate(self.c, s, bytes.as_mut_ptr() as *mut fmi2Byte, n),
-                OK
-            );
-            assert_eq!(lib().fmi2FreeFMUstate(self.c, &mut s), OK);
-            assert!(s.is_null());
-            bytes
-        }
+        unsafe { serialized_state(lib(), self.c) }
     }
     fn restore_bytes(&self, bytes: &[u8]) -> fmi2Status {
         unsafe {
@@ -252,39 +239,37 @@ fn instantiate_checks_guid_and_type_and_passes_environment_back() {
         assert!(!inst.is_null());
         assert_eq!(lib().fmi2DoStep(inst, 0.0, 0.1, 1), ERROR); // illegal: not initialized
         lib().fmi2FreeInstance(inst);
-        assert!(lib()
-            .fmi2Instantiate(
+        // A null instance name, GUID or callback table: no instance.
+        let missing = [
+            (
+                "instanceName",
                 ptr::null(),
-                fmi2Type_fmi2CoSimulation,
                 guid.as_ptr(),
-                ptr::null(),
-                &functions,
-                0,
-                0
-            )
-            .is_null());
-        assert!(lib()
-            .fmi2Instantiate(
+                &functions as *const _,
+            ),
+            (
+                "fmuGUID",
                 name.as_ptr(),
+                ptr::null(),
+                &functions as *const _,
+            ),
+            ("functions", name.as_ptr(), guid.as_ptr(), ptr::null()),
+        ];
+        for (what, instance_name, fmu_guid, callbacks) in missing {
+            let inst = lib().fmi2Instantiate(
+                instance_name,
                 fmi2Type_fmi2CoSimulation,
+                fmu_guid,
                 ptr::null(),
-                ptr::null(),
-                &functions,
+                callbacks,
                 0,
-                0
-            )
-            .is_null());
-        assert!(lib()
-            .fmi2Instantiate(
-                name.as_ptr(),
-                fmi2Type_fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                ptr::null(),
                 0,
-                0
-            )
-            .is_null());
+            );
+            assert!(
+                inst.is_null(),
+                "null {what}: fmi2Instantiate returned an instance"
+            );
+        }
     }
 }
 

@@ -241,21 +241,27 @@ fn sink(v0: f64) -> Vec<(u32, f64)> {
     vec![(vr::SINK_SPEED, v0)]
 }
 
-/// The serialized FMU state, for byte comparisons.
-fn state_bytes(f: &Fmu) -> Vec<u8> {
+/// Deserializes `blob` into `f`, sets it as `f`'s state and frees it, each checked to be fmi2OK.
+fn restore(f: &Fmu, blob: &[u8]) {
     unsafe {
         let mut st: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(lib().fmi2GetFMUstate(f.c, &mut st), OK);
-        let mut n = 0usize;
-        assert_eq!(lib().fmi2SerializedFMUstateSize(f.c, st, &mut n), OK);
-        let mut bytes = vec![0u8; n];
         assert_eq!(
-            lib().fmi2SerializeFMUstate(f.c, st, bytes.as_mut_ptr() as *mut fmi2Byte, n),
+            lib().fmi2DeSerializeFMUstate(
+                f.c,
+                blob.as_ptr() as *const fmi2Byte,
+                blob.len(),
+                &mut st
+            ),
             OK
         );
+        assert_eq!(lib().fmi2SetFMUstate(f.c, st), OK);
         assert_eq!(lib().fmi2FreeFMUstate(f.c, &mut st), OK);
-        bytes
     }
+}
+
+/// The serialized FMU state, for byte comparisons.
+fn state_bytes(f: &Fmu) -> Vec<u8> {
+    unsafe { serialized_state(lib(), f.c) }
 }
 
 // --- fmi2OK for the physical events ------------------------------------------------------------
@@ -536,18 +542,7 @@ fn the_stop_time_is_kept_in_the_fmu_state_and_cleared_by_reset() {
     let blob = state_bytes(&a);
     let b = with_stop("without", None, &[], &[]);
     unsafe {
-        let mut st: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(
-            lib().fmi2DeSerializeFMUstate(
-                b.c,
-                blob.as_ptr() as *const fmi2Byte,
-                blob.len(),
-                &mut st
-            ),
-            OK
-        );
-        assert_eq!(lib().fmi2SetFMUstate(b.c, st), OK);
-        assert_eq!(lib().fmi2FreeFMUstate(b.c, &mut st), OK);
+        restore(&b, &blob);
         assert_eq!(lib().fmi2DoStep(b.c, 0.0, 0.02, 1), ERROR);
         assert_eq!(lib().fmi2DoStep(b.c, 0.0, 0.01, 1), OK);
     }
@@ -555,18 +550,7 @@ fn the_stop_time_is_kept_in_the_fmu_state_and_cleared_by_reset() {
     let c = with_stop("free", None, &[], &[]);
     let free = state_bytes(&c);
     unsafe {
-        let mut st: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(
-            lib().fmi2DeSerializeFMUstate(
-                a.c,
-                free.as_ptr() as *const fmi2Byte,
-                free.len(),
-                &mut st
-            ),
-            OK
-        );
-        assert_eq!(lib().fmi2SetFMUstate(a.c, st), OK);
-        assert_eq!(lib().fmi2FreeFMUstate(a.c, &mut st), OK);
+        restore(&a, &free);
         assert_eq!(lib().fmi2DoStep(a.c, 0.0, 0.02, 1), OK);
     }
     // fmi2Reset forgets the stop time: set up again without one, a long step is OK.

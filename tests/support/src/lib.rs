@@ -196,3 +196,27 @@ pub fn loaded(name: &str) -> &'static Fmi2Binding {
     loaded.push((name.to_owned(), binding));
     binding
 }
+
+/// The serialized FMU state of instance `c` (taken, serialized and freed, each checked to be
+/// fmi2OK), for byte comparisons and restores.
+///
+/// # Safety
+/// `c` is a live instance of `lib`.
+pub unsafe fn serialized_state(lib: &Fmi2Binding, c: fmi2Component) -> Vec<u8> {
+    let ok = fmi2Status_fmi2OK;
+    let mut st: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(lib.fmi2GetFMUstate(c, &mut st), ok);
+    let mut n = 0usize;
+    assert_eq!(lib.fmi2SerializedFMUstateSize(c, st, &mut n), ok);
+    let mut bytes = vec![0u8; n];
+    assert_eq!(
+        lib.fmi2SerializeFMUstate(c, st, bytes.as_mut_ptr() as *mut fmi2Byte, n),
+        ok
+    );
+    assert_eq!(lib.fmi2FreeFMUstate(c, &mut st), ok);
+    assert!(
+        st.is_null(),
+        "fmi2FreeFMUstate leaves the state pointer set"
+    );
+    bytes
+}
