@@ -48,13 +48,8 @@ fn events(f: &Fmu) -> Vec<String> {
         .collect()
 }
 
-fn with_stop_logged(
-    name: &str,
-    stop_time: Option<f64>,
-    reals: &[(u32, f64)],
-    integers: &[(u32, i32)],
-) -> Fmu {
-    let f = with_stop(name, stop_time, reals, integers);
+/// `f` with every log category switched on.
+fn logged(f: Fmu) -> Fmu {
     log_all(&f);
     f
 }
@@ -180,7 +175,12 @@ fn drive(
         (vr::ROAD_RATE, r0[1]),
     ];
     reals.extend_from_slice(extra);
-    let f = with_stop_logged(name, Some(stop), &reals, &[(vr::INITIAL_CONDITION, STATIC)]);
+    let f = logged(with_stop(
+        name,
+        Some(stop),
+        &reals,
+        &[(vr::INITIAL_CONDITION, STATIC)],
+    ));
     let refs = [vr::ROAD_HEIGHT, vr::ROAD_RATE];
     let order = [1, 1];
     let mut statuses = Vec::new();
@@ -269,7 +269,7 @@ fn state_bytes(f: &Fmu) -> Vec<u8> {
 #[test]
 fn default_landing_is_ok_on_every_step_and_logs_its_events() {
     // The default experiment (docs/oleostrut.md §12): 1.5 s at 1 ms with the stop time defined.
-    let mut f = with_stop_logged("landing", Some(1.5), &[], &[]);
+    let mut f = logged(with_stop("landing", Some(1.5), &[], &[]));
     let st = steps(&mut f, 1.5, 1e-3);
     assert_eq!(st.len(), 1500);
     assert_eq!(not_ok(&st), vec![], "{:?}", above_ok(&f));
@@ -303,7 +303,12 @@ fn default_landing_is_ok_on_every_step_and_logs_its_events() {
 fn lift_off_and_bottoming_are_ok_events() {
     // λ = 1: the strut rebounds and the tyre leaves the ground; the single stage at 7 m/s
     // bottoms on the compression stop within what the stop law represents (0.9 mm).
-    let mut f = with_stop_logged("lift-off", Some(1.5), &[(vr::LIFT_FRACTION, 1.0)], &[]);
+    let mut f = logged(with_stop(
+        "lift-off",
+        Some(1.5),
+        &[(vr::LIFT_FRACTION, 1.0)],
+        &[],
+    ));
     let st = steps(&mut f, 1.5, 1e-3);
     assert_eq!(not_ok(&st), vec![], "{:?}", above_ok(&f));
     assert!(
@@ -318,7 +323,7 @@ fn lift_off_and_bottoming_are_ok_events() {
         (vr::SECONDARY_VOLUME, 0.0),
         (vr::SINK_SPEED, 7.0),
     ];
-    let mut f = with_stop_logged("bottoming", Some(1.5), &single, &[]);
+    let mut f = logged(with_stop("bottoming", Some(1.5), &single, &[]));
     let mut max_stop = 0.0f64;
     let mut st = Vec::new();
     for k in 0..1500 {
