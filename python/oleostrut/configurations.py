@@ -50,3 +50,11 @@ def configuration_values(name: str, overrides: dict | None = None) -> dict:
     values = dict(CONFIGS[name])
     values.update(overrides or {})
     return values
+
+
+def add_set_option(parser, *, dest: str, type, metavar: str, help: str) -> None:
+    """Declares the repeatable ``--set`` start-value option of a command on ``parser``; ``type``
+    parses one value (the commands take different syntaxes, given by ``metavar``)."""
+    parser.add_argument(
+        "--set", dest=dest, type=type, action="append", default=[], metavar=metavar, help=help
+    )

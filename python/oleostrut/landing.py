@@ -70,12 +70,10 @@ def parser() -> argparse.ArgumentParser:
         choices=sorted(configurations.CONFIGS),
         help="start from this configuration's charge (default: the FMU's defaults, double stage)",
     )
-    ap.add_argument(
-        "--set",
+    configurations.add_set_option(
+        ap,
         dest="start_values",
         type=parse_start_value,
-        action="append",
-        default=[],
         metavar="NAME=VALUE",
         help="start value of a parameter (repeatable)",
     )

@@ -77,12 +77,10 @@ def parser():
         help="comma-separated: single, double (default: both)",
     )
     ap.add_argument("--out", default=DEFAULT_OUT, help="report folder (default: out/report)")
-    ap.add_argument(
-        "--set",
+    configurations.add_set_option(
+        ap,
         dest="overrides",
         type=_override,
-        action="append",
-        default=[],
         metavar="[CONFIG:]NAME=VALUE",
         help="parameter start value (repeatable)",
     )
