@@ -29,8 +29,6 @@ if [ "$built" = yes ]; then
     bash scripts/setup.sh --importers || failed+=("setup importers")
     say "pytest tests/python"
     "$VENV/bin/python" -m pytest tests/python -q || failed+=("pytest")
-    say "pytest tests/docs (citations resolve inside docs/, interface tables match the FMU)"
-    "$VENV/bin/python" -m pytest tests/docs -q || failed+=("pytest docs")
     say "pytest tests/studies"
     "$VENV/bin/python" -m pytest tests/studies -q || failed+=("pytest studies")
     say "portability: the packaged binary needs glibc <= 2.17 and only basic system libraries"
@@ -43,6 +41,9 @@ if [ "$built" = yes ]; then
     bash scripts/memcheck.sh || failed+=("memcheck")
     say "co-simulation: scripts/cosim.sh --test"
     bash scripts/cosim.sh --test || failed+=("cosim")
+    # After cosim.sh, which packages Airframe.fmu: its interface table is checked against docs/.
+    say "pytest tests/docs (citations resolve inside docs/, interface tables match the FMUs)"
+    "$VENV/bin/python" -m pytest tests/docs -q || failed+=("pytest docs")
     # After cosim.sh: the airframe cases need target/ssp.
     say "pytest tests/workbench"
     "$VENV/bin/python" -m pytest tests/workbench -q || failed+=("pytest workbench")
