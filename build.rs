@@ -10,6 +10,10 @@ include!("fmi2-export/src/symbols.rs");
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=fmi2-export/src/symbols.rs");
+    // The darwin64 linker (scripts/cross.sh): a change to it relinks the slices.
+    if std::env::var("CARGO_CFG_TARGET_OS").as_deref() == Ok("macos") {
+        println!("cargo:rerun-if-changed=scripts/darwin-ld.sh");
+    }
     fmi2_export_link_args();
     if std::env::var_os("CARGO_FEATURE_INTEGER_ENUMS").is_some() {
         model_description::xml::write_build_outputs(

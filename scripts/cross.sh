@@ -5,6 +5,7 @@
 #             (imports only system DLLs: the CRT is the Universal CRT, no MinGW runtime DLL)
 #   darwin64  a universal dylib: x86_64 (macOS 10.12 and later, Rust's own minimum) + arm64
 #             (macOS 11.0, the first on Apple silicon) -> target/darwin64/liboleostrut.dylib
+#             (linked by ld64.lld through scripts/darwin-ld.sh, not by zig: docs/oleostrut.md §19)
 # Usage: scripts/cross.sh win64|darwin64 [-p PACKAGE]     (default package: oleostrut)
 #        scripts/cross.sh --available win64|darwin64      exit 0 when the rustup targets are there,
 #                                                         else print why not and exit 1
@@ -74,12 +75,29 @@ darwin64)
     # then lipo (llvm-lipo, Debian's llvm).
     lipo="$(command -v llvm-lipo || ls /usr/bin/llvm-lipo-* 2>/dev/null | sort -V | tail -n 1)"
     [ -n "$lipo" ] || die "no llvm-lipo (Debian package llvm): scripts/setup.sh installs it"
+    # The link: ld64.lld (the Rust toolchain's rust-lld) through scripts/darwin-ld.sh, which
+    # honours the export list that zig's Mach-O linker ignores; zig cc still compiles the C.
+    export OLEOSTRUT_RUST_LLD OLEOSTRUT_DARWIN_SDK="$target_dir/darwin64/sdk"
+    OLEOSTRUT_RUST_LLD="$(rustc --print sysroot)/lib/rustlib/$(rustc -vV | sed -n 's/^host: //p')/bin/rust-lld"
+    [ -x "$OLEOSTRUT_RUST_LLD" ] || die "no $OLEOSTRUT_RUST_LLD (rust-lld, part of the Rust toolchain)"
+    # The SDK it links against (-syslibroot): libSystem's stubs as zig ships them, less the
+    # architecture arm64e.x1 that LLVM's TextAPI cannot parse (arm64 links against the arm64e
+    # entries); libc and libm are libSystem, as in Apple's SDK.
+    sdk_lib="$OLEOSTRUT_DARWIN_SDK/usr/lib"
+    mkdir -p "$sdk_lib"
+    sed -E 's/,? *arm64e\.x1-(macos|maccatalyst)//g' "$zig_lib/libc/darwin/libSystem.tbd" >"$sdk_lib/libSystem.tbd"
+    ln -sf libSystem.tbd "$sdk_lib/libc.tbd"
+    ln -sf libSystem.tbd "$sdk_lib/libm.tbd"
+    cp "$zig_lib/libc/darwin/SDKSettings.json" "$OLEOSTRUT_DARWIN_SDK/"
     slices=()
     for t in x86_64-apple-darwin:10.12 aarch64-apple-darwin:11.0; do
         min="${t#*:}" t="${t%:*}"
-        say "cargo zigbuild --release -p $package --target $t (MACOSX_DEPLOYMENT_TARGET=$min)"
+        T="$(tr a-z- A-Z_ <<<"$t")"
+        say "cargo zigbuild --release -p $package --target $t (MACOSX_DEPLOYMENT_TARGET=$min, ld64.lld)"
         env "MACOSX_DEPLOYMENT_TARGET=$min" \
             "BINDGEN_EXTRA_CLANG_ARGS_$t=-isystem $resource -isystem $zig_lib/libc/include/any-darwin-any" \
+            "CARGO_TARGET_${T}_LINKER=$ROOT/scripts/darwin-ld.sh" \
+            "CARGO_TARGET_${T}_RUSTFLAGS=-Clinker-flavor=ld64.lld" \
             cargo zigbuild --release -p "$package" --target "$t" >&2
         slices+=("$target_dir/$t/release/lib$name.dylib")
     done

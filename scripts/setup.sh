@@ -35,7 +35,8 @@ setup_targets() {
         say "rustup target add $t"
         rustup target add "$t" >/dev/null 2>&1 || echo "warning: rustup target add $t failed" >&2
     done
-    # llvm-strip (every packaged binary) and llvm-lipo (the universal darwin64 dylib).
+    # llvm-strip (every packaged binary) and llvm-lipo (the universal darwin64 dylib). The darwin64
+    # linker, rust-lld (scripts/darwin-ld.sh), comes with the Rust toolchain: nothing to install.
     { command -v llvm-strip && command -v llvm-lipo || ls /usr/bin/llvm-lipo-*; } >/dev/null 2>&1 ||
         apt_install llvm
 }

@@ -59,7 +59,7 @@ pub const FOREIGN_NO_MANGLE: [&str; 1] = ["callback_log"];
 /// For a model's `build.rs`: writes the export list in the form the target's linker reads into
 /// `$OUT_DIR` and passes it to the `cdylib` link (`cargo:rustc-cdylib-link-arg`):
 /// - ELF: a version script `{ global: fmi2...; local: *; };`,
-/// - Mach-O: `-exported_symbols_list` (names with the leading underscore; zig's linker ignores it),
+/// - Mach-O: `-exported_symbols_list` (names with the leading underscore; see just below),
 /// - PE (windows-gnu): a module-definition file `EXPORTS fmi2...`, which replaces the export-all
 ///   default of the MinGW linker (rustc's own .def file is dropped by cargo-zigbuild).
 ///
@@ -71,8 +71,8 @@ pub fn fmi2_export_link_args() -> Option<std::path::PathBuf> {
     let out = std::path::PathBuf::from(env("OUT_DIR"));
     let (os, target_env) = (env("CARGO_CFG_TARGET_OS"), env("CARGO_CFG_TARGET_ENV"));
     let (file, text, arg) = if os == "macos" || os == "ios" {
-        // Honoured by Apple's ld64 and ld64.lld; zig's Mach-O linker (cargo-zigbuild, what
-        // scripts/cross.sh links darwin64 with) ignores export lists: see docs/oleostrut.md §16.1.
+        // In the C-driver form (rustc's default for Apple); zig's Mach-O linker ignores it, so
+        // scripts/cross.sh links darwin64 with ld64.lld (scripts/darwin-ld.sh, docs §19).
         let path = out.join("fmi2-exports.txt");
         let text: String = FMI2_FUNCTIONS.iter().map(|f| format!("_{f}\n")).collect();
         let arg = format!("-Wl,-exported_symbols_list,{}", path.display());

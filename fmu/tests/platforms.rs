@@ -190,16 +190,33 @@ fn darwin64_is_universal_with_every_fmi2_function_in_both_slices() {
     }
 }
 
-/// Known gap (docs/oleostrut.md §16.1): zig's Mach-O linker, which cargo-zigbuild links macOS
-/// with, ignores -exported_symbols_list, so each slice also exports the Rust symbols. Run with
-/// `cargo test -p oleostrut-fmu --test platforms -- --ignored` once the darwin64 link honours it.
+/// The dylibs a slice links (LC_LOAD_DYLIB and its weak, re-export and upward forms).
+fn linked_dylibs(slice: &[u8]) -> Vec<String> {
+    let file = MachOFile64::<Endianness>::parse(slice).expect("a 64-bit Mach-O slice");
+    let endian = file.endian();
+    let mut commands = file.macho_header().load_commands(endian, slice, 0).unwrap();
+    let mut dylibs = Vec::new();
+    while let Some(command) = commands.next().unwrap() {
+        if let LoadCommandVariant::Dylib(d) = command.variant().unwrap() {
+            let name = command.string(endian, d.dylib.name).unwrap();
+            dylibs.push(String::from_utf8_lossy(name).into_owned());
+        }
+    }
+    dylibs
+}
+
+/// Each slice exports exactly the fmi2 functions, as linux64 and win64 do: the darwin64 link is
+/// ld64.lld, which honours the export list (scripts/darwin-ld.sh; zig's Mach-O linker ignored it,
+/// docs/oleostrut.md §19), and it binds to libSystem only (the stubs it links against).
 #[test]
-#[ignore = "KNOWN GAP: zig's Mach-O linker ignores -exported_symbols_list (darwin64 exports Rust symbols too)"]
 fn darwin64_exports_only_fmi2() {
     let Some(dylib) = packaged("darwin64", "OleoStrut.dylib") else {
         return;
     };
     for (arch, slice) in fat_slices(&dylib).unwrap() {
         assert_exactly_fmi2(&format!("darwin64 {arch}"), slice);
+        let dylibs = linked_dylibs(slice);
+        println!("darwin64 {arch} links {dylibs:?}");
+        assert_eq!(dylibs, ["/usr/lib/libSystem.B.dylib"], "darwin64 {arch}");
     }
 }
