@@ -10,7 +10,9 @@ use crate::dense::Dense;
 use crate::evaluation::{all_finite, eval, Counter, Fail};
 use crate::events::{locate, mode_mask, resolve_modes, Point, MAX_EVENTS_PER_CALL};
 use crate::tableau::*;
-use crate::{modes_from_signs, Event, HybridSystem, SolverError, Statistics, Tolerances};
+use crate::{
+    modes_from_signs, Accepted, Event, HybridSystem, Observer, SolverError, Statistics, Tolerances,
+};
 
 /// FSAL derivative and switching functions at the point where the last call ended.
 /// Updated in place (no `Option` moves of the whole record on the hot path).
@@ -126,8 +128,9 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
     }
 
     /// Integrates from `*t` to `t_end`, holding `modes` fixed within each step and locating
-    /// every sign change of a switching function (reported through `on_event`, after which
-    /// the modes are re-evaluated with [`Self::restart_modes`] and the integration restarts).
+    /// every sign change of a switching function (reported through `observer.event`, after which
+    /// the modes are re-evaluated with [`Self::restart_modes`] and the integration restarts);
+    /// `observer` also sees every point the integration reaches ([`Observer::accepted`]).
     ///
     /// On success `*t == t_end` exactly. On error `*t`, `*x` and `*modes` hold the last
     /// accepted point (a step end or a located event). `t_end <= *t` does nothing.
@@ -163,7 +166,7 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
         x: &mut [f64; N],
         modes: &mut u32,
         t_end: f64,
-        on_event: &mut dyn FnMut(Event),
+        observer: &mut dyn Observer<N, M>,
     ) -> Result<(), SolverError> {
         if t_end.is_nan() || t.is_nan() {
             return Err(SolverError::NonFinite { time: *t });
@@ -186,7 +189,7 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
         };
         let mut m = *modes;
         self.count.allow(tol.max_evaluations);
-        let result = self.run(sys, tol, &mut w, &mut m, t_end, on_event);
+        let result = self.run(sys, tol, &mut w, &mut m, t_end, observer);
         *t = w.t;
         *x = w.x;
         *modes = m;
@@ -200,7 +203,7 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
         w: &mut Work<N>,
         modes: &mut u32,
         t_end: f64,
-        on_event: &mut dyn FnMut(Event),
+        observer: &mut dyn Observer<N, M>,
     ) -> Result<(), SolverError> {
         if !w.t.is_finite() || !t_end.is_finite() || !all_finite(&w.x) {
             return Err(SolverError::NonFinite { time: w.t });
@@ -290,6 +293,12 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
             sys.switching(t_new, &w.x_new, &mut g1);
             let crossed = (modes_from_signs(&g1) ^ *modes) & mask;
             if crossed == 0 {
+                observer.accepted(Accepted {
+                    time: t_new,
+                    x: &w.x_new,
+                    modes: *modes,
+                    g: &g1,
+                });
                 w.t = t_new;
                 w.x = w.x_new;
                 w.k1 = w.k7;
@@ -312,6 +321,12 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
                 [&w.k1, &w.k3, &w.k4, &w.k5, &w.k6, &w.k7],
             );
             let ev = locate(sys, &dense, *modes, crossed, &g0, end);
+            observer.accepted(Accepted {
+                time: ev.t,
+                x: &ev.x,
+                modes: *modes,
+                g: &ev.g,
+            });
             let new_modes =
                 (resolve_modes(sys, &mut self.count, ev.t, &ev.x, &ev.g) & mask) | (*modes & !mask);
             let mut changed = (new_modes ^ *modes) & mask;
@@ -319,7 +334,7 @@ impl<const N: usize, const M: usize> Integrator<N, M> {
                 let i = changed.trailing_zeros() as usize;
                 changed &= changed - 1;
                 self.count.stats.events += 1;
-                on_event(Event {
+                observer.event(Event {
                     time: ev.t,
                     index: i,
                     rising: new_modes & (1 << i) != 0,

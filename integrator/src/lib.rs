@@ -101,6 +101,37 @@ pub struct Event {
     pub rising: bool,
 }
 
+/// What [`Integrator::advance`] reports as it integrates: each located event, and each point
+/// the integration reaches. A closure `FnMut(Event)` is an observer of the events only.
+pub trait Observer<const N: usize, const M: usize> {
+    /// A mode change at a located event, reported after the event's point is [`Self::accepted`].
+    fn event(&mut self, event: Event);
+
+    /// A point the integration reached: the end of each accepted step that crosses no switching
+    /// surface, and each located event (before its mode changes are reported). Not the start of
+    /// the call (the end of the previous call), rejected trial steps, the root finder's probes,
+    /// or a step end beyond a located event (the step is cut there). Observing changes nothing
+    /// in the integration.
+    fn accepted(&mut self, _point: Accepted<'_, N, M>) {}
+}
+
+impl<const N: usize, const M: usize, F: FnMut(Event)> Observer<N, M> for F {
+    fn event(&mut self, event: Event) {
+        self(event)
+    }
+}
+
+/// A point the integration reached, as [`Observer::accepted`] sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Accepted<'a, const N: usize, const M: usize> {
+    pub time: f64,
+    pub x: &'a [f64; N],
+    /// The modes held on the step that ended here (an event here has not changed them yet).
+    pub modes: u32,
+    /// The switching functions at this point.
+    pub g: &'a [f64; M],
+}
+
 /// Why an integration stopped early. The integrator leaves `t`, `x` and `modes` at the last
 /// accepted point, so the caller keeps a consistent last good state.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -2,7 +2,6 @@
 //! input handling and energy bookkeeping, and the model's part of the FMU state.
 
 use std::borrow::Cow;
-use std::cell::Cell;
 use std::marker::PhantomData;
 
 use model_description::{BaseType, Causality, ModelInfo, Variable};
@@ -19,7 +18,9 @@ use super::variables as built_table;
 use super::variables::integer as built_table;
 use crate::fmi2::bytes::{ByteReader, ByteWriter};
 use crate::fmi2::{FmuModel, Logger, StepOutcome};
-use crate::solver::{Event, HybridSystem, Integrator, SolverError, Statistics, Tolerances};
+use crate::solver::{
+    Accepted, Event, HybridSystem, Integrator, Observer, SolverError, Statistics, Tolerances,
+};
 
 /// Relative tolerance when the master does not define one (docs/oleostrut.md §12 DefaultExperiment).
 pub const DEFAULT_TOLERANCE: f64 = 1e-6;
@@ -326,38 +327,30 @@ pub const STOP_PENETRATION_LIMIT: f64 = 0.01;
 /// stroke is "gas volume close to zero" (docs/oleostrut.md §16.3): fmi2Warning.
 pub const GAS_VOLUME_LIMIT: f64 = 0.5;
 
-/// The strut system, watched: the deepest penetration of each end stop at the accepted points
-/// of the integration (step ends and located events) while that stop is engaged. The
-/// integrator calls `switching` only at accepted points, so a rejected trial step never
-/// counts; a step end past a surface the stop is not yet engaged at is excluded by the mode.
-struct Watched<'a, 'b> {
-    sys: &'a StrutSystem<'b>,
-    modes: Cell<u32>,
+/// What a communication step watches in its integration: the events, logged, and the deepest
+/// penetration of each end stop at the points the integration reached (step ends and located
+/// events, `Observer::accepted`) while that stop was engaged on the way there. A rejected trial
+/// step never counts, and a point past a surface the stop is not yet engaged at is excluded by
+/// the mode.
+struct Watched<'a> {
+    log: &'a Logger,
     /// Deepest penetration (δ_T, δ_B) seen while engaged, m.
-    peak: Cell<[f64; 2]>,
+    peak: [f64; 2],
 }
 
-impl HybridSystem<N_STATES, N_EVENTS> for Watched<'_, '_> {
-    fn derivative(
-        &self,
-        t: f64,
-        x: &[f64; N_STATES],
-        modes: u32,
-        dx: &mut [f64; N_STATES],
-    ) -> Result<(), crate::solver::OutOfDomain> {
-        self.sys.derivative(t, x, modes, dx)
+impl Observer<N_STATES, N_EVENTS> for Watched<'_> {
+    fn event(&mut self, e: Event) {
+        self.log
+            .event(&format!("t = {:.9} s: {}", e.time, describe(&e)));
     }
 
-    fn switching(&self, t: f64, x: &[f64; N_STATES], g: &mut [f64; N_EVENTS]) {
+    fn accepted(&mut self, p: Accepted<'_, N_STATES, N_EVENTS>) {
         use super::dynamics::{BOTTOMING, TOP_OUT};
-        self.sys.switching(t, x, g);
-        let (modes, mut peak) = (self.modes.get(), self.peak.get());
         for (slot, index) in [TOP_OUT, BOTTOMING].into_iter().enumerate() {
-            if modes & (1 << index) != 0 && g[index] > peak[slot] {
-                peak[slot] = g[index];
+            if p.modes & (1 << index) != 0 && p.g[index] > self.peak[slot] {
+                self.peak[slot] = p.g[index];
             }
         }
-        self.peak.set(peak);
     }
 }
 
@@ -503,27 +496,20 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
         };
         let mut t = self.time;
         let mut modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, t, &self.x);
-        let watched = Watched {
-            sys: &sys,
-            modes: Cell::new(modes),
-            peak: Cell::new([0.0; 2]),
-        };
-        let mut on_event = |e: Event| {
-            log.event(&format!("t = {:.9} s: {}", e.time, describe(&e)));
-            let bit = 1 << e.index;
-            let m = watched.modes.get();
-            watched.modes.set(if e.rising { m | bit } else { m & !bit });
+        let mut watched = Watched {
+            log,
+            peak: [0.0; 2],
         };
         let result = self.integrator.advance(
-            &watched,
+            &sys,
             &tolerances,
             &mut t,
             &mut self.x,
             &mut modes,
             t_end,
-            &mut on_event,
+            &mut watched,
         );
-        let warnings = validity_warnings(&strut, watched.peak.get());
+        let warnings = validity_warnings(&strut, watched.peak);
         for w in &warnings {
             log.warning(&format!(
                 "fmi2DoStep from t = {} s to {t} s: {w}",
