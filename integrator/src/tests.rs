@@ -42,201 +42,161 @@ fn integrate<S: HybridSystem<N, M>, const N: usize, const M: usize>(
 }
 
 // ---------------------------------------------------------------------------------------
-// Systems
+// Systems: each one its equations, given to `System` as two functions.
 
-/// x'' = -x.
-struct Oscillator;
-impl HybridSystem<2, 0> for Oscillator {
+/// A [`HybridSystem`] given by its derivative and its switching functions.
+struct System<D, G> {
+    derivative: D,
+    switching: G,
+}
+
+impl<const N: usize, const M: usize, D, G> HybridSystem<N, M> for System<D, G>
+where
+    D: Fn(f64, &[f64; N], u32, &mut [f64; N]) -> Result<(), OutOfDomain>,
+    G: Fn(f64, &[f64; N], &mut [f64; M]),
+{
     fn derivative(
         &self,
-        _t: f64,
-        x: &[f64; 2],
-        _m: u32,
-        dx: &mut [f64; 2],
+        t: f64,
+        x: &[f64; N],
+        modes: u32,
+        dx: &mut [f64; N],
     ) -> Result<(), OutOfDomain> {
-        dx[0] = x[1];
-        dx[1] = -x[0];
-        Ok(())
+        (self.derivative)(t, x, modes, dx)
     }
-    fn switching(&self, _t: f64, _x: &[f64; 2], _g: &mut [f64; 0]) {}
+    fn switching(&self, t: f64, x: &[f64; N], g: &mut [f64; M]) {
+        (self.switching)(t, x, g)
+    }
+}
+
+/// The system `x' = f(t, x, modes)` with the switching functions `g(t, x)`.
+fn system<const N: usize, const M: usize>(
+    derivative: impl Fn(f64, &[f64; N], u32, &mut [f64; N]) -> Result<(), OutOfDomain>,
+    switching: impl Fn(f64, &[f64; N], &mut [f64; M]),
+) -> impl HybridSystem<N, M> {
+    System {
+        derivative,
+        switching,
+    }
+}
+
+/// A smooth system (no switching function) whose derivative is always defined.
+fn smooth<const N: usize>(f: impl Fn(f64, &[f64; N], &mut [f64; N])) -> impl HybridSystem<N, 0> {
+    system(
+        move |t, x: &[f64; N], _, dx: &mut [f64; N]| {
+            f(t, x, dx);
+            Ok(())
+        },
+        |_, _, _: &mut [f64; 0]| {},
+    )
+}
+
+/// x'' = -x.
+fn oscillator() -> impl HybridSystem<2, 0> {
+    smooth(|_, x, dx| *dx = [x[1], -x[0]])
 }
 
 /// Van der Pol, mu = 1 (nonlinear, no closed form).
-struct VanDerPol;
-impl HybridSystem<2, 0> for VanDerPol {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 2],
-        _m: u32,
-        dx: &mut [f64; 2],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = x[1];
-        dx[1] = (1.0 - x[0] * x[0]) * x[1] - x[0];
-        Ok(())
-    }
-    fn switching(&self, _t: f64, _x: &[f64; 2], _g: &mut [f64; 0]) {}
+fn van_der_pol() -> impl HybridSystem<2, 0> {
+    smooth(|_, x, dx| *dx = [x[1], (1.0 - x[0] * x[0]) * x[1] - x[0]])
 }
 
 const GRAV: f64 = 9.81;
 
-/// Ball (unit mass) on a unilateral spring-damper ground: free fall while the height
-/// x0 > 0 (mode bit 0 set), stiff contact force -k x0 - c x1 otherwise. Counts calls that
-/// see the contact force with a height well above ground (would mean a straddled event).
-struct Ball {
-    k: f64,
-    c: f64,
-}
-impl HybridSystem<2, 1> for Ball {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 2],
-        m: u32,
-        dx: &mut [f64; 2],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = x[1];
-        dx[1] = if m & 1 != 0 {
-            -GRAV
-        } else {
-            -GRAV - self.k * x[0] - self.c * x[1]
-        };
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 2], g: &mut [f64; 1]) {
-        g[0] = x[0];
-    }
+/// Ball (unit mass) on a unilateral spring-damper ground (stiffness `k`, damping `c`): free
+/// fall while the height x0 > 0 (mode bit 0 set), stiff contact force -k x0 - c x1 otherwise.
+fn ball(k: f64, c: f64) -> impl HybridSystem<2, 1> {
+    system(
+        move |_, x, m, dx| {
+            let free = m & 1 != 0;
+            *dx = [
+                x[1],
+                if free {
+                    -GRAV
+                } else {
+                    -GRAV - k * x[0] - c * x[1]
+                },
+            ];
+            Ok(())
+        },
+        |_, x, g| g[0] = x[0],
+    )
 }
 
 /// x0' = 1 below x0 = 1 (bit set, g = 1 - x0 > 0), 2 above; x1' = x0.
-struct Ramp;
-impl HybridSystem<2, 1> for Ramp {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 2],
-        m: u32,
-        dx: &mut [f64; 2],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = if m & 1 != 0 { 1.0 } else { 2.0 };
-        dx[1] = x[0];
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 2], g: &mut [f64; 1]) {
-        g[0] = 1.0 - x[0];
-    }
+fn ramp() -> impl HybridSystem<2, 1> {
+    system(
+        |_, x, m, dx| {
+            *dx = [if m & 1 != 0 { 1.0 } else { 2.0 }, x[0]];
+            Ok(())
+        },
+        |_, x, g| g[0] = 1.0 - x[0],
+    )
 }
 
 /// Time switch at t = 1 (g = 1 - t): x' = 1 before, -1 after.
-struct TimeSwitch;
-impl HybridSystem<1, 1> for TimeSwitch {
-    fn derivative(
-        &self,
-        _t: f64,
-        _x: &[f64; 1],
-        m: u32,
-        dx: &mut [f64; 1],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = if m & 1 != 0 { 1.0 } else { -1.0 };
-        Ok(())
-    }
-    fn switching(&self, t: f64, _x: &[f64; 1], g: &mut [f64; 1]) {
-        g[0] = 1.0 - t;
-    }
+fn time_switch() -> impl HybridSystem<1, 1> {
+    system(
+        |_, _, m, dx| {
+            dx[0] = if m & 1 != 0 { 1.0 } else { -1.0 };
+            Ok(())
+        },
+        |t, _, g| g[0] = 1.0 - t,
+    )
 }
 
 /// x' = 4 t^3 (x = t^4, exactly representable by the 4th-order dense output); g = 0.5 - x.
-struct Quartic;
-impl HybridSystem<1, 1> for Quartic {
-    fn derivative(
-        &self,
-        t: f64,
-        _x: &[f64; 1],
-        _m: u32,
-        dx: &mut [f64; 1],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = 4.0 * t * t * t;
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 1], g: &mut [f64; 1]) {
-        g[0] = 0.5 - x[0];
-    }
+fn quartic() -> impl HybridSystem<1, 1> {
+    system(
+        |t, _, _, dx| {
+            dx[0] = 4.0 * t * t * t;
+            Ok(())
+        },
+        |_, x, g| g[0] = 0.5 - x[0],
+    )
 }
 
 /// x' = -1/x, defined for x > 0 only; from x(0) = 1 it reaches 0 at t = 1/2.
-struct Singular;
-impl HybridSystem<1, 0> for Singular {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 1],
-        _m: u32,
-        dx: &mut [f64; 1],
-    ) -> Result<(), OutOfDomain> {
-        if x[0] <= 0.0 {
-            return Err(OutOfDomain);
-        }
-        dx[0] = -1.0 / x[0];
-        Ok(())
-    }
-    fn switching(&self, _t: f64, _x: &[f64; 1], _g: &mut [f64; 0]) {}
+fn singular() -> impl HybridSystem<1, 0> {
+    system(
+        |_, x, _, dx| {
+            if x[0] <= 0.0 {
+                return Err(OutOfDomain);
+            }
+            dx[0] = -1.0 / x[0];
+            Ok(())
+        },
+        |_, _, _| {},
+    )
 }
 
 /// x' = 1, but the right-hand side is NaN beyond x = 1.5.
-struct NanBeyond;
-impl HybridSystem<1, 0> for NanBeyond {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 1],
-        _m: u32,
-        dx: &mut [f64; 1],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = if x[0] > 1.5 { f64::NAN } else { 1.0 };
-        Ok(())
-    }
-    fn switching(&self, _t: f64, _x: &[f64; 1], _g: &mut [f64; 0]) {}
+fn nan_beyond() -> impl HybridSystem<1, 0> {
+    smooth(|_, x, dx| dx[0] = if x[0] > 1.5 { f64::NAN } else { 1.0 })
 }
 
 /// Sliding mode: x' = 1 below 1, -1 above: chatters on x = 1.
-struct Chatter;
-impl HybridSystem<1, 1> for Chatter {
-    fn derivative(
-        &self,
-        _t: f64,
-        _x: &[f64; 1],
-        m: u32,
-        dx: &mut [f64; 1],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = if m & 1 != 0 { 1.0 } else { -1.0 };
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 1], g: &mut [f64; 1]) {
-        g[0] = 1.0 - x[0];
-    }
+fn chatter() -> impl HybridSystem<1, 1> {
+    system(
+        |_, _, m, dx| {
+            dx[0] = if m & 1 != 0 { 1.0 } else { -1.0 };
+            Ok(())
+        },
+        |_, x, g| g[0] = 1.0 - x[0],
+    )
 }
 
 /// A mass on a unilateral spring, under gravity: state (y, v); contact (bit set) while the
-/// spring is compressed, -y > 0.
-struct Spring {
-    calls: Cell<u32>,
-}
-impl HybridSystem<2, 1> for Spring {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 2],
-        m: u32,
-        dx: &mut [f64; 2],
-    ) -> Result<(), OutOfDomain> {
-        self.calls.set(self.calls.get() + 1);
-        dx[0] = x[1];
-        dx[1] = -GRAV + if m & 1 != 0 { -1e5 * x[0] } else { 0.0 };
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 2], g: &mut [f64; 1]) {
-        g[0] = -x[0];
-    }
+/// spring is compressed, -y > 0. Counts its derivative evaluations in `calls`.
+fn spring(calls: &Cell<u32>) -> impl HybridSystem<2, 1> + '_ {
+    system(
+        move |_, x, m, dx| {
+            calls.set(calls.get() + 1);
+            *dx = [x[1], -GRAV + if m & 1 != 0 { -1e5 * x[0] } else { 0.0 }];
+            Ok(())
+        },
+        |_, x, g| g[0] = -x[0],
+    )
 }
 
 // ---------------------------------------------------------------------------------------
@@ -245,7 +205,14 @@ impl HybridSystem<2, 1> for Spring {
 fn oscillator_error(rtol: f64) -> (f64, Statistics) {
     let mut integ = Integrator::new();
     let tol = tolerances(rtol, rtol, f64::INFINITY);
-    let (r, _, x, _, _) = integrate(&mut integ, &Oscillator, &tol, (0.0, [1.0, 0.0], 0), 10.0, 1);
+    let (r, _, x, _, _) = integrate(
+        &mut integ,
+        &oscillator(),
+        &tol,
+        (0.0, [1.0, 0.0], 0),
+        10.0,
+        1,
+    );
     r.unwrap();
     let err = (x[0] - 10f64.cos()).abs().max((x[1] + 10f64.sin()).abs());
     (err, integ.statistics())
@@ -275,16 +242,21 @@ fn harmonic_oscillator_accuracy_and_convergence() {
     assert!(s6.evaluations <= 6 * (s6.steps + s6.rejected) + 4);
 }
 
-#[test]
-fn splitting_into_intervals_does_not_matter() {
+/// Van der Pol from (2, 0) at tolerance 1e-8 over [0, t1] in `chunks` calls: the end state.
+fn van_der_pol_run(integ: &mut Integrator<2, 0>, t1: f64, chunks: usize) -> [f64; 2] {
     let tol = tolerances(1e-8, 1e-8, f64::INFINITY);
     let start = (0.0, [2.0, 0.0], 0);
+    let (r, _, x, _, _) = integrate(integ, &van_der_pol(), &tol, start, t1, chunks);
+    r.unwrap();
+    x
+}
+
+#[test]
+fn splitting_into_intervals_does_not_matter() {
     let mut one = Integrator::new();
-    let (r1, _, x1, _, _) = integrate(&mut one, &VanDerPol, &tol, start, 1.0, 1);
+    let x1 = van_der_pol_run(&mut one, 1.0, 1);
     let mut many = Integrator::new();
-    let (r2, _, x2, _, _) = integrate(&mut many, &VanDerPol, &tol, start, 1.0, 1000);
-    r1.unwrap();
-    r2.unwrap();
+    let x2 = van_der_pol_run(&mut many, 1.0, 1000);
     let diff = (x1[0] - x2[0]).abs().max((x1[1] - x2[1]).abs());
     assert!(diff < 1e-7, "one call vs 1000 calls differ by {diff:e}");
     // The clipped last steps must not have shrunk the proposal to the output interval.
@@ -300,7 +272,7 @@ fn splitting_into_intervals_does_not_matter() {
 #[test]
 fn bouncing_ball_events_match_closed_form() {
     let (k, h0) = (1e4, 1.0);
-    let sys = Ball { k, c: 0.0 };
+    let sys = ball(k, 0.0);
     let omega = k.sqrt();
     let t1 = (2.0 * h0 / GRAV).sqrt();
     let v_in = -GRAV * t1;
@@ -349,11 +321,11 @@ fn bouncing_ball_events_match_closed_form() {
 fn discontinuous_rhs_is_handled_exactly() {
     let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
     let x0 = [0.0, 0.0];
-    let m0 = Integrator::<2, 1>::restart_modes(&Ramp, 0.0, &x0);
+    let m0 = Integrator::<2, 1>::restart_modes(&ramp(), 0.0, &x0);
     assert_eq!(m0, 1);
     for chunks in [1, 7, 100] {
         let mut integ = Integrator::new();
-        let (r, _, x, m, events) = integrate(&mut integ, &Ramp, &tol, (0.0, x0, m0), 2.0, chunks);
+        let (r, _, x, m, events) = integrate(&mut integ, &ramp(), &tol, (0.0, x0, m0), 2.0, chunks);
         r.unwrap();
         assert_eq!(events.len(), 1, "{events:?}");
         assert_eq!(events[0].index, 0);
@@ -372,13 +344,9 @@ fn discontinuous_rhs_is_handled_exactly() {
 fn event_exactly_at_t_end() {
     let tol = tolerances(1e-8, 1e-8, f64::INFINITY);
     let mut integ = Integrator::<1, 1>::new();
-    let (mut t, mut x, mut m) = (0.0, [0.0], 1);
-    let mut events = Vec::new();
-    integ
-        .advance(&TimeSwitch, &tol, &mut t, &mut x, &mut m, 1.0, &mut |e| {
-            events.push(e)
-        })
-        .unwrap();
+    let sys = time_switch();
+    let (r, t, x, m, events) = integrate(&mut integ, &sys, &tol, (0.0, [0.0], 1), 1.0, 1);
+    r.unwrap();
     assert_eq!(t, 1.0);
     assert_eq!(
         events,
@@ -390,12 +358,9 @@ fn event_exactly_at_t_end() {
     );
     assert_eq!(m, 0, "modes must already be updated at t_end");
     assert!((x[0] - 1.0).abs() < 1e-14);
-    integ
-        .advance(&TimeSwitch, &tol, &mut t, &mut x, &mut m, 2.0, &mut |e| {
-            events.push(e)
-        })
-        .unwrap();
-    assert_eq!(events.len(), 1, "no second event: {events:?}");
+    let (r, _, x, _, events) = integrate(&mut integ, &sys, &tol, (t, x, m), 2.0, 1);
+    r.unwrap();
+    assert!(events.is_empty(), "no second event: {events:?}");
     assert!(x[0].abs() < 1e-14, "{x:?}");
 }
 
@@ -405,7 +370,7 @@ fn dense_output_is_exact_for_quartics() {
     // continuous extension puts it at 0.5^(1/4) to rounding accuracy.
     let tol = tolerances(1e-3, 1e-3, f64::INFINITY);
     let mut integ = Integrator::<1, 1>::new();
-    let (r, _, x, m, events) = integrate(&mut integ, &Quartic, &tol, (0.0, [0.0], 1), 1.0, 1);
+    let (r, _, x, m, events) = integrate(&mut integ, &quartic(), &tol, (0.0, [0.0], 1), 1.0, 1);
     r.unwrap();
     assert_eq!(events.len(), 1);
     let root = 0.5f64.powf(0.25);
@@ -421,14 +386,13 @@ fn dense_output_is_exact_for_quartics() {
 
 #[test]
 fn restart_modes_resolves_zero_by_direction() {
-    let sys = Spring {
-        calls: Cell::new(0),
-    };
+    let calls = Cell::new(0);
+    let sys = spring(&calls);
     type I = Integrator<2, 1>;
     // Clear signs need no derivative.
     assert_eq!(I::restart_modes(&sys, 0.0, &[-0.01, 0.0]), 1);
     assert_eq!(I::restart_modes(&sys, 0.0, &[0.01, 0.0]), 0);
-    assert_eq!(sys.calls.get(), 0);
+    assert_eq!(calls.get(), 0);
     // Touching while approaching: contact. Touching while lifting off: no contact.
     assert_eq!(I::restart_modes(&sys, 0.0, &[0.0, -3.05]), 1);
     assert_eq!(I::restart_modes(&sys, 0.0, &[0.0, 3.05]), 0);
@@ -442,9 +406,8 @@ fn restart_modes_resolves_zero_by_direction() {
 #[test]
 fn impact_at_start_integrates_in_contact() {
     // Deflection 0 and growing at t = 0: must start in contact and compress immediately.
-    let sys = Spring {
-        calls: Cell::new(0),
-    };
+    let calls = Cell::new(0);
+    let sys = spring(&calls);
     let x0 = [0.0, -3.05];
     let m0 = Integrator::<2, 1>::restart_modes(&sys, 0.0, &x0);
     assert_eq!(m0, 1);
@@ -461,10 +424,8 @@ fn impact_at_start_integrates_in_contact() {
 fn out_of_domain_stops_at_last_good_point() {
     let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
     let mut integ = Integrator::<1, 0>::new();
-    let (mut t, mut x, mut m) = (0.0, [1.0], 0);
-    let r = integ.advance(&Singular, &tol, &mut t, &mut x, &mut m, 1.0, &mut |_| {
-        panic!("no events")
-    });
+    let (r, t, x, _, events) = integrate(&mut integ, &singular(), &tol, (0.0, [1.0], 0), 1.0, 1);
+    assert!(events.is_empty(), "{events:?}");
     match r {
         Err(SolverError::OutOfDomain { time }) | Err(SolverError::StepSizeTooSmall { time }) => {
             assert_eq!(time, t)
@@ -488,16 +449,15 @@ fn out_of_domain_stops_at_last_good_point() {
 fn non_finite_derivative_is_reported() {
     let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
     let mut integ = Integrator::<1, 0>::new();
-    let (mut t, mut x, mut m) = (0.0, [0.0], 0);
-    let r = integ.advance(&NanBeyond, &tol, &mut t, &mut x, &mut m, 3.0, &mut |_| {});
+    let sys = nan_beyond();
+    let (r, t, x, _, _) = integrate(&mut integ, &sys, &tol, (0.0, [0.0], 0), 3.0, 1);
     assert!(matches!(r, Err(SolverError::NonFinite { .. })), "{r:?}");
     assert!(
         x[0].is_finite() && x[0] <= 1.5 && t <= 1.5 + 1e-12,
         "{t} {x:?}"
     );
     // A non-finite start point is refused immediately.
-    let (mut t, mut x) = (0.0, [f64::NAN]);
-    let r = integ.advance(&NanBeyond, &tol, &mut t, &mut x, &mut m, 1.0, &mut |_| {});
+    let (r, ..) = integrate(&mut integ, &sys, &tol, (0.0, [f64::NAN], 0), 1.0, 1);
     assert!(
         matches!(r, Err(SolverError::NonFinite { time }) if time == 0.0),
         "{r:?}"
@@ -508,9 +468,8 @@ fn non_finite_derivative_is_reported() {
 fn chattering_reports_too_many_events() {
     let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
     let mut integ = Integrator::<1, 1>::new();
-    let (mut t, mut x, mut m) = (0.0, [0.0], 1);
-    let mut n = 0usize;
-    let r = integ.advance(&Chatter, &tol, &mut t, &mut x, &mut m, 2.0, &mut |_| n += 1);
+    let (r, t, x, _, events) = integrate(&mut integ, &chatter(), &tol, (0.0, [0.0], 1), 2.0, 1);
+    let n = events.len();
     assert!(matches!(r, Err(SolverError::TooManyEvents { .. })), "{r:?}");
     // Some located crossings resolve (g == 0, direction) back to the same modes and report
     // nothing, but every one counts towards the limit.
@@ -526,7 +485,7 @@ fn chattering_reports_too_many_events() {
 
 #[test]
 fn deterministic_and_restartable_from_proposed_step() {
-    let sys = Ball { k: 1e5, c: 20.0 };
+    let sys = ball(1e5, 20.0);
     let tol = tolerances(1e-7, 1e-9, 0.01);
     let start = (0.0, [0.3, 0.0], 1);
     let run = || {
@@ -583,36 +542,29 @@ fn deterministic_and_restartable_from_proposed_step() {
 // Benchmark: `cargo test --release -p hybrid-ode bench -- --ignored --nocapture`
 
 /// Five unit masses in a damped spring chain (10 states), stiffest eigenvalue ~ 2000 1/s.
-struct Chain;
-impl HybridSystem<10, 1> for Chain {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 10],
-        _m: u32,
-        dx: &mut [f64; 10],
-    ) -> Result<(), OutOfDomain> {
-        let (k, c) = (1e6, 50.0);
-        for j in 0..5 {
-            let (p, v) = (x[2 * j], x[2 * j + 1]);
-            let (pl, vl) = if j == 0 {
-                (0.0, 0.0)
-            } else {
-                (x[2 * j - 2], x[2 * j - 1])
-            };
-            let (pr, vr) = if j == 4 {
-                (p, v)
-            } else {
-                (x[2 * j + 2], x[2 * j + 3])
-            };
-            dx[2 * j] = v;
-            dx[2 * j + 1] = k * (pl - 2.0 * p + pr) + c * (vl - 2.0 * v + vr);
-        }
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 10], g: &mut [f64; 1]) {
-        g[0] = x[8] + 10.0;
-    }
+fn chain() -> impl HybridSystem<10, 1> {
+    system(
+        |_, x, _, dx| {
+            let (k, c) = (1e6, 50.0);
+            for j in 0..5 {
+                let (p, v) = (x[2 * j], x[2 * j + 1]);
+                let (pl, vl) = if j == 0 {
+                    (0.0, 0.0)
+                } else {
+                    (x[2 * j - 2], x[2 * j - 1])
+                };
+                let (pr, vr) = if j == 4 {
+                    (p, v)
+                } else {
+                    (x[2 * j + 2], x[2 * j + 3])
+                };
+                dx[2 * j] = v;
+                dx[2 * j + 1] = k * (pl - 2.0 * p + pr) + c * (vl - 2.0 * v + vr);
+            }
+            Ok(())
+        },
+        |_, x, g| g[0] = x[8] + 10.0,
+    )
 }
 
 #[test]
@@ -629,7 +581,7 @@ fn bench_chain_cost_per_step() {
     for _ in 0..reps {
         let start = std::time::Instant::now();
         let mut integ = Integrator::<10, 1>::new();
-        let (r, _, x, _, _) = integrate(&mut integ, &Chain, &tol, (0.0, x0, 1), 1.0, 1000);
+        let (r, _, x, _, _) = integrate(&mut integ, &chain(), &tol, (0.0, x0, 1), 1.0, 1000);
         best = best.min(start.elapsed().as_secs_f64());
         r.unwrap();
         checksum += x[0];
@@ -651,27 +603,16 @@ fn bench_chain_cost_per_step() {
 /// A damped oscillator pushed by a step input `u` held over each call, with a stop at
 /// x = -0.5 (mode bit 0 while x < -0.5) and a time switch at t = 2.5 exactly on an
 /// interval end (bit 1 while t < 2.5).
-struct Forced {
-    u: f64,
-}
-impl HybridSystem<2, 2> for Forced {
-    fn derivative(
-        &self,
-        t: f64,
-        x: &[f64; 2],
-        m: u32,
-        dx: &mut [f64; 2],
-    ) -> Result<(), OutOfDomain> {
-        let stop = if m & 1 != 0 { -1e3 * (x[0] + 0.5) } else { 0.0 };
-        let late = if m & 2 != 0 { 0.0 } else { 0.3 * t.sin() };
-        dx[0] = x[1];
-        dx[1] = self.u - 4.0 * x[0] - 0.2 * x[1] + stop + late;
-        Ok(())
-    }
-    fn switching(&self, t: f64, x: &[f64; 2], g: &mut [f64; 2]) {
-        g[0] = -0.5 - x[0];
-        g[1] = 2.5 - t;
-    }
+fn forced(u: f64) -> impl HybridSystem<2, 2> {
+    system(
+        move |t, x, m, dx| {
+            let stop = if m & 1 != 0 { -1e3 * (x[0] + 0.5) } else { 0.0 };
+            let late = if m & 2 != 0 { 0.0 } else { 0.3 * t.sin() };
+            *dx = [x[1], u - 4.0 * x[0] - 0.2 * x[1] + stop + late];
+            Ok(())
+        },
+        |t, x, g| *g = [-0.5 - x[0], 2.5 - t],
+    )
 }
 
 /// Runs 0..6 in steps of 0.25 with `u` changing every 1.0, invalidating the integrator's
@@ -683,13 +624,12 @@ fn forced_run(reuse: bool) -> (Vec<[u64; 2]>, Statistics) {
     let mut out = Vec::new();
     let mut u = f64::NAN;
     for k in 0..24 {
-        let sys = Forced {
-            u: (k / 4) as f64 * 0.7 - 1.0,
-        };
-        if !reuse || sys.u != u {
+        let u_k = (k / 4) as f64 * 0.7 - 1.0;
+        if !reuse || u_k != u {
             integ.invalidate();
         }
-        u = sys.u;
+        u = u_k;
+        let sys = forced(u);
         let mut m = Integrator::<2, 2>::restart_modes(&sys, t, &x);
         let t_end = 0.25 * (k + 1) as f64;
         integ
@@ -712,7 +652,7 @@ fn reusing_the_fsal_derivative_changes_no_bit() {
     assert_eq!(s_plain.evaluations - s_reused.evaluations, 24 - 7);
     // A copy of the integrator carries the cache with it; a fresh one with the proposed
     // step alone (a restored state) recomputes and continues identically.
-    let sys = Forced { u: 0.4 };
+    let sys = forced(0.4);
     let tol = tolerances(1e-9, 1e-9, f64::INFINITY);
     let mut a = Integrator::<2, 2>::new();
     let (mut t, mut x, mut m) = (0.0, [0.2, 0.0], 0);
@@ -742,14 +682,14 @@ fn a_stale_derivative_is_not_reused_after_invalidate() {
     let run = |invalidate: bool| {
         let mut integ = Integrator::<2, 2>::new();
         let (mut t, mut x, mut m) = (0.0, [0.2, 0.0], 0);
-        let first = Forced { u: 0.4 };
+        let first = forced(0.4);
         integ
             .advance(&first, &tol, &mut t, &mut x, &mut m, 0.5, &mut |_| {})
             .unwrap();
         if invalidate {
             integ.invalidate();
         }
-        let second = Forced { u: -0.4 };
+        let second = forced(-0.4);
         integ
             .advance(&second, &tol, &mut t, &mut x, &mut m, 1.0, &mut |_| {})
             .unwrap();
@@ -758,21 +698,13 @@ fn a_stale_derivative_is_not_reused_after_invalidate() {
     let mut fresh = Integrator::<2, 2>::new();
     let (mut t, mut x, mut m) = (0.0, [0.2, 0.0], 0);
     fresh
-        .advance(
-            &Forced { u: 0.4 },
-            &tol,
-            &mut t,
-            &mut x,
-            &mut m,
-            0.5,
-            &mut |_| {},
-        )
+        .advance(&forced(0.4), &tol, &mut t, &mut x, &mut m, 0.5, &mut |_| {})
         .unwrap();
     let mut restarted = Integrator::<2, 2>::new();
     restarted.set_proposed_step(fresh.proposed_step());
     restarted
         .advance(
-            &Forced { u: -0.4 },
+            &forced(-0.4),
             &tol,
             &mut t,
             &mut x,
@@ -787,7 +719,7 @@ fn a_stale_derivative_is_not_reused_after_invalidate() {
 
 #[test]
 fn work_limit_stops_at_the_last_accepted_point() {
-    let sys = Ball { k: 1e5, c: 20.0 };
+    let sys = ball(1e5, 20.0);
     let mut tol = tolerances(1e-7, 1e-9, f64::INFINITY);
     let start = (0.0, [0.3, 0.0], 1);
     // Unlimited reference, in steps.
@@ -836,11 +768,7 @@ fn a_sliver_step_cut_to_the_interval_end_keeps_the_proposal() {
 /// automatically": it reads back as 0, and the run equals a fresh integrator's bit for bit.
 #[test]
 fn an_invalid_restored_step_means_automatic() {
-    let tol = tolerances(1e-8, 1e-8, f64::INFINITY);
-    let start = (0.0, [2.0, 0.0], 0);
-    let mut fresh = Integrator::new();
-    let (r0, _, x0, _, _) = integrate(&mut fresh, &VanDerPol, &tol, start, 0.5, 5);
-    r0.unwrap();
+    let x0 = van_der_pol_run(&mut Integrator::new(), 0.5, 5);
     for bad in [-1e-3, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 0.0] {
         let mut integ = Integrator::new();
         integ.set_proposed_step(bad);
@@ -849,12 +777,147 @@ fn an_invalid_restored_step_means_automatic() {
             0.0,
             "set_proposed_step({bad}) reads back"
         );
-        let (r, _, x, _, _) = integrate(&mut integ, &VanDerPol, &tol, start, 0.5, 5);
-        r.unwrap();
+        let x = van_der_pol_run(&mut integ, 0.5, 5);
         assert_eq!(
             x.map(f64::to_bits),
             x0.map(f64::to_bits),
             "after set_proposed_step({bad})"
         );
     }
+}
+
+// ---------------------------------------------------------------------------------------
+// The observer, the first step, and root finding where the secant is useless
+
+/// What an observer saw: the events, and each accepted point as (time, x, modes, g).
+struct Seen<const N: usize, const M: usize> {
+    events: Vec<Event>,
+    points: Vec<(f64, [f64; N], u32, [f64; M])>,
+}
+
+impl<const N: usize, const M: usize> Seen<N, M> {
+    fn new() -> Self {
+        Seen {
+            events: Vec::new(),
+            points: Vec::new(),
+        }
+    }
+}
+
+impl<const N: usize, const M: usize> Observer<N, M> for Seen<N, M> {
+    fn event(&mut self, e: Event) {
+        self.events.push(e);
+    }
+    fn accepted(&mut self, p: Accepted<'_, N, M>) {
+        self.points.push((p.time, *p.x, p.modes, *p.g));
+    }
+}
+
+#[test]
+fn the_observer_sees_each_accepted_step_once_and_changes_nothing() {
+    let sys = ball(1e4, 20.0);
+    let tol = tolerances(1e-8, 1e-10, f64::INFINITY);
+    let (mut t, mut x, mut m) = (0.0, [1.0, 0.0], 1);
+    let mut integ = Integrator::new();
+    let mut seen = Seen::new();
+    integ
+        .advance(&sys, &tol, &mut t, &mut x, &mut m, 2.0, &mut seen)
+        .unwrap();
+    // The same run with an events-only observer: the same bits.
+    let mut plain = Integrator::new();
+    let (r, _, x_plain, m_plain, events) =
+        integrate(&mut plain, &sys, &tol, (0.0, [1.0, 0.0], 1), 2.0, 1);
+    r.unwrap();
+    assert_eq!(x.map(f64::to_bits), x_plain.map(f64::to_bits));
+    assert_eq!((m, &seen.events), (m_plain, &events));
+    assert_eq!(integ.statistics(), plain.statistics());
+    assert!(events.len() >= 2, "{events:?}");
+
+    // One point per accepted step, in time order, ending where the call ends.
+    let steps = integ.statistics().steps as usize;
+    assert_eq!(
+        seen.points.len(),
+        steps,
+        "{} points, {steps} steps",
+        seen.points.len()
+    );
+    assert!(seen.points.windows(2).all(|w| w[0].0 < w[1].0));
+    let last = seen.points.last().unwrap();
+    assert_eq!(
+        (last.0, last.1.map(f64::to_bits)),
+        (2.0, x.map(f64::to_bits))
+    );
+    // Each point carries the switching functions there and the modes held on the way there:
+    // an event's point still has the old mode, the point after it the new one.
+    let mut modes = 1;
+    for &(time, x, held, g) in &seen.points {
+        let mut g_here = [0.0];
+        sys.switching(time, &x, &mut g_here);
+        assert_eq!(
+            g.map(f64::to_bits),
+            g_here.map(f64::to_bits),
+            "g at t = {time}"
+        );
+        assert_eq!(held, modes, "modes held before t = {time}");
+        if let Some(e) = seen.events.iter().find(|e| e.time == time) {
+            modes = e.rising as u32;
+        }
+    }
+    assert_eq!(modes, m);
+}
+
+/// The time of the first accepted step of x' = -λ x from x = 1 (tolerances 1e-6).
+fn first_step(lambda: f64) -> f64 {
+    let sys = smooth(move |_, x: &[f64; 1], dx| dx[0] = -lambda * x[0]);
+    let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
+    let (mut t, mut x, mut m) = (0.0, [1.0], 0);
+    let mut seen = Seen::new();
+    Integrator::new()
+        .advance(&sys, &tol, &mut t, &mut x, &mut m, 1.0, &mut seen)
+        .unwrap();
+    seen.points[0].0
+}
+
+/// The first step is set by the local error its second derivative implies (Hairer's estimate,
+/// h ∝ (tol / ‖x''‖)^(1/5)): for x' = -λ x, ‖x''‖ = λ² |x|, so 4 times the rate gives a first
+/// step 16^(1/5) = 1.74 times shorter (the first derivative alone would give 4^(1/5) = 1.32).
+#[test]
+fn the_first_step_follows_the_second_derivative() {
+    let ratio = first_step(10.0) / first_step(40.0);
+    let expected = 16f64.powf(0.2);
+    assert!(
+        (ratio - expected).abs() < 1e-3 * expected,
+        "first steps at λ = 10 and 40: ratio {ratio}, expected {expected}"
+    );
+}
+
+/// g(t) = t − 1, but 1e-290 times flatter past its root: the secant through the bracket
+/// always lands next to its right end, so only the bisection safeguard makes progress.
+#[test]
+fn a_root_where_the_secant_stalls_is_found_by_bisection() {
+    let sys = system(
+        |_, _, _, dx: &mut [f64; 1]| {
+            dx[0] = 1.0;
+            Ok(())
+        },
+        |t, _, g: &mut [f64; 1]| {
+            g[0] = if t <= 1.0 {
+                t - 1.0
+            } else {
+                (t - 1.0) * 1e-290
+            }
+        },
+    );
+    // One step across the root (max_step 1.5 from t = 0).
+    let tol = tolerances(1e-6, 1e-6, 1.5);
+    let mut integ = Integrator::<1, 1>::new();
+    let (r, _, _, m, events) = integrate(&mut integ, &sys, &tol, (0.0, [0.0], 0), 1.5, 1);
+    r.unwrap();
+    assert_eq!(m, 1);
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert!(
+        (events[0].time - 1.0).abs() < 1e-12,
+        "event at {} s, root at 1 s",
+        events[0].time
+    );
 }
