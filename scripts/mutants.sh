@@ -4,9 +4,13 @@
 # installed into $TOOLS (scripts/lib.sh) by `scripts/setup.sh --mutants`). Configuration: .cargo/mutants.toml;
 # the campaign's score and surviving mutants: docs/mutation.md.
 #
-#   scripts/mutants.sh [--shard k/n] [ARGS...]   the whole campaign (or shard k of n, k = 0..n-1),
-#                                                output in mutants.out/ (a shard:
-#                                                mutants.out-k-n/mutants.out/)
+#   scripts/mutants.sh [--package P]... [--out DIR] [--shard k/n] [ARGS...]
+#                                                the whole campaign (or shard k of n, k = 0..n-1),
+#                                                output in DIR/mutants.out/ (a shard:
+#                                                DIR/mutants.out-k-n/mutants.out/); DIR is the
+#                                                root by default (ignored by git). --package
+#                                                (repeatable) mutates and tests only those
+#                                                packages (default: oleostrut and hybrid-ode).
 #   scripts/mutants.sh --in-diff                 only the mutants in the lines changed since the
 #                                                previous commit (`git diff HEAD~1`); fails on a
 #                                                missed mutant (timeouts count as detected). A stage of scripts/test.sh.
@@ -62,9 +66,28 @@ fi
 bash scripts/setup.sh --mutants
 # --output names the directory that gets mutants.out/.
 out="$ROOT"
+chosen=()
+usage="usage: mutants.sh [--package P]... [--out DIR] [--shard k/n] [ARGS...]"
+while [ $# -gt 0 ]; do
+    case "$1" in
+    --package)
+        [ -n "${2:-}" ] || die "$usage"
+        chosen+=(--package "$2")
+        shift 2
+        ;;
+    --out)
+        [ -n "${2:-}" ] || die "$usage"
+        mkdir -p "$2"
+        out="$(cd "$2" && pwd)"
+        shift 2
+        ;;
+    *) break ;;
+    esac
+done
+[ ${#chosen[@]} -eq 0 ] || packages=("${chosen[@]}")
 if [ "${1:-}" = --shard ]; then
-    [ -n "${2:-}" ] || die "usage: mutants.sh --shard k/n [ARGS...]"
-    out="$ROOT/mutants.out-${2%/*}-${2#*/}"
+    [ -n "${2:-}" ] || die "$usage"
+    out="$out/mutants.out-${2%/*}-${2#*/}"
     mkdir -p "$out"
     set -- --shard "$2" "${@:3}"
 fi
