@@ -66,8 +66,55 @@ fn run(f: &mut Fmu, until: f64, h: f64, mut inputs: impl FnMut(&mut Fmu)) -> Tra
     tr
 }
 
-fn warned(f: &Fmu, what: &str) -> bool {
-    f.warnings().iter().any(|w| w.contains(what))
+impl Trace {
+    /// No step warned and no warning was logged: every stop contact stayed within the limits of
+    /// validity (docs/oleostrut.md §16.3).
+    fn assert_no_warning(&self, f: &Fmu, case: &str) {
+        assert!(
+            f.warnings().is_empty() && self.steps_warned == 0,
+            "{case}: {} steps warned: {:?}",
+            self.steps_warned,
+            f.warnings()
+        );
+    }
+
+    /// Some steps warned, and a logged warning names `what`.
+    fn assert_warned(&self, f: &Fmu, what: &str, case: &str) {
+        assert!(
+            f.warnings().iter().any(|w| w.contains(what)) && self.steps_warned > 0,
+            "{case}: {} steps warned, none about {what:?}: {:?}",
+            self.steps_warned,
+            f.warnings()
+        );
+    }
+
+    /// `energy.balance_error` stayed below `rel` times the energy `e_in` put in.
+    fn assert_balance_within(&self, rel: f64, e_in: f64, case: &str) {
+        assert!(
+            self.max_balance_error < rel * e_in,
+            "{case}: energy balance error {} J, bound {} J ({rel} of {e_in} J)",
+            self.max_balance_error,
+            rel * e_in
+        );
+    }
+}
+
+/// An instance at rest on the ground (static equilibrium, initial condition 2) without rotor
+/// lift, initialized.
+fn at_rest_without_lift(name: &str) -> Fmu {
+    Fmu::with(
+        name,
+        &[(vr::LIFT_FRACTION, 0.0)],
+        &[(vr::INITIAL_CONDITION, 2)],
+    )
+}
+
+/// The landing of the default experiment with the Real parameters `reals` (1.5 s in
+/// communication steps of 1 ms): the instance afterwards and what the run saw.
+fn landing(name: &str, reals: &[(u32, f64)]) -> (Fmu, Trace) {
+    let mut f = Fmu::with(name, reals, &[]);
+    let tr = run(&mut f, 1.5, 1e-3, |_| {});
+    (f, tr)
 }
 
 /// ½ M_U v0²: the touchdown energy of docs/oleostrut.md §8.2.
@@ -80,8 +127,7 @@ fn double_stage_lands_at_up_to_10_m_s_without_bottoming() {
     // The secondary chamber hardens the gas spring so much that the default (double-stage)
     // strut stays off the compression stop even at 10 m/s.
     for v0 in [3.05, 5.0, 7.0, 10.0] {
-        let mut f = Fmu::with("double", &[(vr::SINK_SPEED, v0)], &[]);
-        let tr = run(&mut f, 1.5, 1e-3, |_| {});
+        let (f, tr) = landing("double", &[(vr::SINK_SPEED, v0)]);
         let e_in = touchdown_energy(v0);
         assert!(tr.secondary_active, "v0 {v0}: no break-over");
         assert!(
@@ -91,13 +137,8 @@ fn double_stage_lands_at_up_to_10_m_s_without_bottoming() {
         );
         assert_eq!(tr.max_stop_force, 0.0, "v0 {v0}: bottomed");
         // The rebound hits the top-out stop: an event of the model, not a warning (§16.3).
-        assert!(f.warnings().is_empty(), "v0 {v0}: {:?}", f.warnings());
-        assert_eq!(tr.steps_warned, 0, "v0 {v0}");
-        assert!(
-            tr.max_balance_error < 1e-5 * e_in,
-            "v0 {v0}: energy balance error {} J of {e_in} J",
-            tr.max_balance_error
-        );
+        tr.assert_no_warning(&f, &format!("v0 {v0}"));
+        tr.assert_balance_within(1e-5, e_in, &format!("v0 {v0}"));
     }
 }
 
@@ -106,8 +147,7 @@ fn single_stage_bottoms_at_7_and_10_m_s_and_the_stop_holds() {
     for v0 in [7.0, 10.0] {
         let mut reals = SINGLE_STAGE.to_vec();
         reals.push((vr::SINK_SPEED, v0));
-        let mut f = Fmu::with("single", &reals, &[]);
-        let tr = run(&mut f, 1.5, 1e-3, |_| {});
+        let (f, tr) = landing("single", &reals);
         let e_in = touchdown_energy(v0);
         assert!(
             tr.max_stroke > S_MAX && tr.max_stroke < S_MAX + 0.01,
@@ -126,16 +166,8 @@ fn single_stage_bottoms_at_7_and_10_m_s_and_the_stop_holds() {
             tr.max_stroke - S_MAX,
             0.01 * S_MAX
         );
-        assert!(
-            f.warnings().is_empty() && tr.steps_warned == 0,
-            "v0 {v0}: {:?}",
-            f.warnings()
-        );
-        assert!(
-            tr.max_balance_error < 1e-4 * e_in,
-            "v0 {v0}: energy balance error {} J of {e_in} J",
-            tr.max_balance_error
-        );
+        tr.assert_no_warning(&f, &format!("v0 {v0}"));
+        tr.assert_balance_within(1e-4, e_in, &format!("v0 {v0}"));
     }
 }
 
@@ -144,30 +176,21 @@ fn double_stage_bottoms_beyond_its_design_and_still_never_discards() {
     // 20 and 40 m/s: far beyond any design sink speed the stops take the impact (Hunt-Crossley
     // damping); the gas volume never reaches zero, so there is nothing to discard.
     for v0 in [20.0, 40.0] {
-        let mut f = Fmu::with("beyond", &[(vr::SINK_SPEED, v0)], &[]);
-        let tr = run(&mut f, 1.5, 1e-3, |_| {});
+        let (f, tr) = landing("beyond", &[(vr::SINK_SPEED, v0)]);
         let e_in = touchdown_energy(v0);
         assert!(
             tr.max_stroke > S_MAX && tr.max_stroke < S_MAX + 0.02,
             "{tr:?}"
         );
         // 3.5 mm and 9.8 mm deep: beyond 1 % of s_max, so those steps warn (§16.3).
-        assert!(
-            warned(&f, "bottoming stop penetration") && tr.steps_warned > 0,
-            "v0 {v0}: {:?}",
-            f.warnings()
-        );
-        assert!(tr.max_balance_error < 1e-4 * e_in, "v0 {v0}: {tr:?}");
+        tr.assert_warned(&f, "bottoming stop penetration", &format!("v0 {v0}"));
+        tr.assert_balance_within(1e-4, e_in, &format!("v0 {v0}: {tr:?}"));
     }
 }
 
 #[test]
 fn half_metre_road_step() {
-    let mut f = Fmu::with(
-        "road step",
-        &[(vr::LIFT_FRACTION, 0.0)],
-        &[(vr::INITIAL_CONDITION, 2)],
-    );
+    let mut f = at_rest_without_lift("road step");
     let y0 = f.get(vr::UPPER_POSITION);
     let delta0 = f.get(vr::TIRE_DEFLECTION);
     let k_t = start(vr::TIRE_STIFFNESS);
@@ -186,21 +209,12 @@ fn half_metre_road_step() {
         "booked road work {booked} J, jump of the tyre energy {jump} J"
     );
     let tr = run(&mut f, 3.0, 1e-3, |_| {});
-    let work = f.get(vr::ENERGY_ROAD_WORK);
-    assert!(
-        tr.max_balance_error < 1e-5 * work,
-        "energy balance error {} J of {work} J road work",
-        tr.max_balance_error
-    );
+    tr.assert_balance_within(1e-5, f.get(vr::ENERGY_ROAD_WORK), "road work");
     // The wheel is thrown up, the strut compresses hard (but not onto the stop: the double stage
     // absorbs it), rebounds onto the top-out stop, and the airframe ends up ~0.5 m higher.
     assert!(tr.max_stroke > 0.2 && tr.max_stroke < S_MAX, "{tr:?}");
     // The top-out contact of the rebound is an event (fmi2OK, §16.3), 0.23 mm deep.
-    assert!(
-        f.warnings().is_empty() && tr.steps_warned == 0,
-        "{:?}",
-        f.warnings()
-    );
+    tr.assert_no_warning(&f, "road step");
     let rise = f.get(vr::UPPER_POSITION) - y0;
     assert!(rise > 0.4 && rise < 0.55, "the airframe rose by {rise} m");
     let s = f.get(vr::STROKE);
@@ -210,11 +224,7 @@ fn half_metre_road_step() {
 #[test]
 fn fifty_hertz_road_of_ten_centimetres() {
     // A small communication step (200 per period) with the road set at every step.
-    let mut f = Fmu::with(
-        "50 Hz",
-        &[(vr::LIFT_FRACTION, 0.0)],
-        &[(vr::INITIAL_CONDITION, 2)],
-    );
+    let mut f = at_rest_without_lift("50 Hz");
     let w = 2.0 * std::f64::consts::PI * 50.0;
     let (z, h) = (0.1, 1e-4);
     let (mut y_min, mut y_max) = (f64::MAX, f64::MIN);
@@ -251,16 +261,14 @@ fn fifty_hertz_road_of_ten_centimetres() {
 
 #[test]
 fn lift_fraction_zero_lands_harder_than_two_thirds() {
-    let mut zero = Fmu::with("lift 0", &[(vr::LIFT_FRACTION, 0.0)], &[]);
-    let mut default = Fmu::with("lift 2/3", &[], &[]);
-    let t0 = run(&mut zero, 1.5, 1e-3, |_| {});
-    let t1 = run(&mut default, 1.5, 1e-3, |_| {});
+    let (zero, t0) = landing("lift 0", &[(vr::LIFT_FRACTION, 0.0)]);
+    let (_, t1) = landing("lift 2/3", &[]);
     assert!(t0.max_strut_force > t1.max_strut_force, "{t0:?} {t1:?}");
     assert!(
         t0.max_stroke > t1.max_stroke && t0.max_stroke < S_MAX,
         "{t0:?}"
     );
-    assert!(t0.max_balance_error < 1e-5 * touchdown_energy(3.05));
+    t0.assert_balance_within(1e-5, touchdown_energy(3.05), "lift 0");
     // Without lift the gear stays on the ground after the landing.
     assert!(zero.get_bool(vr::TIRE_IN_CONTACT));
 }
@@ -296,15 +304,8 @@ fn lift_fraction_one_and_a_half_lifts_the_gear_off() {
         "hanging on the top-out stop: stroke {s}"
     );
     // Hanging less than 1 mm deep in the top-out stop is within the stop law: no warning.
-    assert!(
-        f.warnings().is_empty() && tr.steps_warned == 0,
-        "{:?}",
-        f.warnings()
-    );
-    assert!(
-        tr.max_balance_error < 1e-5 * touchdown_energy(3.05),
-        "{tr:?}"
-    );
+    tr.assert_no_warning(&f, "lift 1.5");
+    tr.assert_balance_within(1e-5, touchdown_energy(3.05), &format!("lift 1.5: {tr:?}"));
     // A static start needs the gear on the ground: refused, naming the lift fraction.
     let g = Fmu::initializing("lift 1.5 static", None);
     assert_eq!(g.set(vr::LIFT_FRACTION, 1.5), OK);
@@ -317,11 +318,7 @@ fn lift_fraction_one_and_a_half_lifts_the_gear_off() {
 fn a_second_in_the_air() {
     // From rest on the ground, the rotor lifts with twice the weight for 0.293 s and then not at
     // all: the gear flies (2 + √2) · 0.293 s ≈ 1 s and lands again at about 4 m/s.
-    let mut f = Fmu::with(
-        "hop",
-        &[(vr::LIFT_FRACTION, 0.0)],
-        &[(vr::INITIAL_CONDITION, 2)],
-    );
+    let mut f = at_rest_without_lift("hop");
     let s_static = f.get(vr::STROKE);
     run(&mut f, 0.2, 1e-3, |_| {});
     assert_eq!(f.set(vr::LIFT_FRACTION, 2.0), OK);
@@ -345,11 +342,7 @@ fn a_second_in_the_air() {
     );
     // Changes of the tunable lift fraction are booked as airframe work: the balance closes.
     let v_land = G * 0.293 * 2f64.sqrt();
-    assert!(
-        tr.max_balance_error < 1e-4 * touchdown_energy(v_land),
-        "energy balance error {} J",
-        tr.max_balance_error
-    );
+    tr.assert_balance_within(1e-4, touchdown_energy(v_land), "hop");
     // Back at rest on the ground at the static stroke (within the friction band).
     let s = f.get(vr::STROKE);
     assert!((s - s_static).abs() < 2e-3, "stroke {s}, static {s_static}");
@@ -359,11 +352,7 @@ fn a_second_in_the_air() {
 #[test]
 fn a_million_communication_steps_at_rest_do_not_drift() {
     // 10^6 steps of 0.1 ms (100 s) from the static equilibrium, the master accumulating t += h.
-    let mut f = Fmu::with(
-        "1e6",
-        &[(vr::LIFT_FRACTION, 0.0)],
-        &[(vr::INITIAL_CONDITION, 2)],
-    );
+    let mut f = at_rest_without_lift("1e6");
     let (s0, y0) = (f.get(vr::STROKE), f.get(vr::UPPER_POSITION));
     for k in 0..1_000_000u32 {
         let s = f.step(1e-4);
@@ -408,11 +397,7 @@ fn only_a_crushed_gas_volume_is_discarded() {
         "{tr:?}"
     );
     // 7.4 mm into the compression stop, beyond 1 % of s_max: those steps warn (§16.3).
-    assert!(
-        warned(&f, "bottoming stop penetration") && tr.steps_warned > 0,
-        "{:?}",
-        f.warnings()
-    );
+    tr.assert_warned(&f, "bottoming stop penetration", "drive");
     assert!(f.get(vr::TIRE_DEFLECTION) > 1.0, "the tyre takes the drive");
 
     // A jump of the attachment position 0.8 m down within one communication point needs a

@@ -294,6 +294,33 @@ macro_rules! api {
     }};
 }
 
+/// `self.checked` for an FMI function whose only argument is the instance (`fmi2Reset(c)`, ...):
+/// the function is named once, for the call and for the trace. `pure: bool` gives the status;
+/// `on_ok: State`, for a call that changes the state, makes that transition when the call
+/// succeeds and gives whether it did.
+macro_rules! checked_call {
+    ($d:expr, $i:expr, $f:ident, pure: $pure:expr) => {
+        $d.checked($i, stringify!($f), $pure, String::new(), |d, c| unsafe {
+            api!(d, $f(c))
+        })
+    };
+    ($d:expr, $i:expr, $f:ident, on_ok: $next:expr) => {{
+        let s = checked_call!($d, $i, $f, pure: false);
+        $d.moves_on_ok($i, s, $next)
+    }};
+}
+
+/// `fmi2Get<Type>Status(c, kind, &mut value)` on instance `i`, starting from `init`, outside
+/// `checked` (the master's own look at the instance): (status, value).
+macro_rules! status_query {
+    ($d:expr, $i:expr, $f:ident($kind:expr, $init:expr)) => {{
+        let c = $d.instances[$i].c;
+        let mut value = $init;
+        let s = unsafe { api!($d, $f(c, $kind, &mut value)) };
+        (s, value)
+    }};
+}
+
 /// Deterministic bytes for the seeded run (SplitMix64).
 pub fn random_bytes(seed: u64, n: usize) -> Vec<u8> {
     let mut s = seed;
@@ -632,6 +659,11 @@ macro_rules! check {
 
 fn reals() -> impl Iterator<Item = &'static Variable> {
     VARIABLES.iter().filter(|v| v.base_type() == BaseType::Real)
+}
+
+/// The value last set for `r` in a history of (value reference, value) settings.
+fn last_set<T: Copy>(history: &[(u32, T)], r: u32) -> Option<T> {
+    history.iter().find(|(q, _)| *q == r).map(|&(_, x)| x)
 }
 
 fn variable(r: u32) -> Option<&'static Variable> {
@@ -1262,29 +1294,21 @@ impl<'a> Driver<'a> {
         }
     }
 
-    fn enter(&mut self, i: usize) {
-        let s = self.checked(
-            i,
-            "fmi2EnterInitializationMode",
-            false,
-            String::new(),
-            |d, c| unsafe { api!(d, fmi2EnterInitializationMode(c)) },
-        );
+    /// The state transition of a call that succeeded with status `s` (the standard's
+    /// transitions on fmi2OK; a refused call leaves the state). Returns whether it moved.
+    fn moves_on_ok(&mut self, i: usize, s: fmi2Status, next: State) -> bool {
         if s == OK {
-            self.instances[i].state = InitializationMode;
+            self.instances[i].state = next;
         }
+        s == OK
+    }
+
+    fn enter(&mut self, i: usize) {
+        checked_call!(self, i, fmi2EnterInitializationMode, on_ok: InitializationMode);
     }
 
     fn exit(&mut self, i: usize) {
-        let s = self.checked(
-            i,
-            "fmi2ExitInitializationMode",
-            false,
-            String::new(),
-            |d, c| unsafe { api!(d, fmi2ExitInitializationMode(c)) },
-        );
-        if s == OK {
-            self.instances[i].state = StepComplete;
+        if checked_call!(self, i, fmi2ExitInitializationMode, on_ok: StepComplete) {
             self.stats.initialized += 1;
             self.check_all_reals(i, "after fmi2ExitInitializationMode", true);
         } else if self.instances[i].state == InitializationMode {
@@ -1323,20 +1347,11 @@ impl<'a> Driver<'a> {
     }
 
     fn terminate(&mut self, i: usize) {
-        let s = self.checked(i, "fmi2Terminate", false, String::new(), |d, c| unsafe {
-            api!(d, fmi2Terminate(c))
-        });
-        if s == OK {
-            self.instances[i].state = Terminated;
-        }
+        checked_call!(self, i, fmi2Terminate, on_ok: Terminated);
     }
 
     fn reset(&mut self, i: usize) {
-        let s = self.checked(i, "fmi2Reset", false, String::new(), |d, c| unsafe {
-            api!(d, fmi2Reset(c))
-        });
-        if s == OK {
-            self.instances[i].state = Instantiated;
+        if checked_call!(self, i, fmi2Reset, on_ok: Instantiated) {
             self.stats.resets += 1;
             self.restart_shadow(i);
             let now = self.snapshot(i);
@@ -1349,9 +1364,7 @@ impl<'a> Driver<'a> {
     }
 
     fn cancel_step(&mut self, i: usize) {
-        let s = self.checked(i, "fmi2CancelStep", true, String::new(), |d, c| unsafe {
-            api!(d, fmi2CancelStep(c))
-        });
+        let s = checked_call!(self, i, fmi2CancelStep, pure: true);
         check!(
             self,
             s == ERROR,
@@ -1420,16 +1433,24 @@ impl<'a> Driver<'a> {
         );
     }
 
+    /// `n` value references of type `base` (`reference`) and the value `value` draws for each.
+    fn draw_sets<T>(
+        &mut self,
+        n: usize,
+        base: BaseType,
+        value: fn(&mut Self, Option<&Variable>) -> T,
+    ) -> (Vec<u32>, Vec<T>) {
+        (0..n)
+            .map(|_| {
+                let r = self.reference(base);
+                (r, value(self, variable(r)))
+            })
+            .unzip()
+    }
+
     fn set_real(&mut self, i: usize) {
         let n = self.input.weighted(&[5, 70, 15, 10]);
-        let mut refs = Vec::new();
-        let mut vals = Vec::new();
-        for _ in 0..n {
-            let r = self.reference(BaseType::Real);
-            let v = self.real_for(variable(r));
-            refs.push(r);
-            vals.push(v);
-        }
+        let (refs, vals) = self.draw_sets(n, BaseType::Real, Self::real_for);
         let null = n > 0 && self.input.chance(3);
         let state = self.instances[i].state;
         let refused = null
@@ -1478,14 +1499,7 @@ impl<'a> Driver<'a> {
 
     fn set_integer(&mut self, i: usize) {
         let n = self.input.weighted(&[5, 80, 15]);
-        let mut refs = Vec::new();
-        let mut vals = Vec::new();
-        for _ in 0..n {
-            let r = self.reference(BaseType::Integer);
-            let v = self.integer_for(variable(r));
-            refs.push(r);
-            vals.push(v);
-        }
+        let (refs, vals) = self.draw_sets(n, BaseType::Integer, Self::integer_for);
         let state = self.instances[i].state;
         let refused = refs.iter().zip(&vals).any(|(&r, &x)| {
             let v = variable(r);
@@ -1579,12 +1593,7 @@ impl<'a> Driver<'a> {
         if s == OK {
             for (&r, &x) in refs.iter().zip(&vals) {
                 check!(self, x.is_finite(), "fmi2GetReal({r}) = {x} with fmi2OK");
-                let set = self.instances[i]
-                    .set_reals
-                    .iter()
-                    .find(|(q, _)| *q == r)
-                    .map(|(_, b)| *b);
-                if let Some(bits) = set {
+                if let Some(bits) = last_set(&self.instances[i].set_reals, r) {
                     check!(
                         self,
                         x.to_bits() == bits,
@@ -1603,12 +1612,7 @@ impl<'a> Driver<'a> {
             api!(d, fmi2GetInteger(c, &r, 1, &mut v))
         });
         if s == OK {
-            let set = self.instances[i]
-                .set_integers
-                .iter()
-                .find(|(q, _)| *q == r)
-                .map(|(_, x)| *x);
-            if let Some(x) = set {
+            if let Some(x) = last_set(&self.instances[i].set_integers, r) {
                 check!(self, v == x, "fmi2GetInteger({r}) = {v}, but {x} was set");
             }
         } else if variable(r).is_some_and(|v| v.base_type() == BaseType::Integer)
@@ -1888,14 +1892,11 @@ impl<'a> Driver<'a> {
     // ---------------------------------------------------------------- stepping
 
     fn current_time(&mut self, i: usize) -> f64 {
-        let c = self.instances[i].c;
-        let mut t = f64::NAN;
-        let s = unsafe {
-            api!(
-                self,
-                fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t)
-            )
-        };
+        let (s, t) = status_query!(
+            self,
+            i,
+            fmi2GetRealStatus(fmi2StatusKind_fmi2LastSuccessfulTime, f64::NAN)
+        );
         check!(
             self,
             s == OK && t.is_finite(),
@@ -2075,14 +2076,11 @@ impl<'a> Driver<'a> {
                     "fmi2LastSuccessfulTime {after} outside [{t}, {}]",
                     t + h
                 );
-                let c = self.instances[i].c;
-                let mut terminated = -1;
-                let st = unsafe {
-                    api!(
-                        self,
-                        fmi2GetBooleanStatus(c, fmi2StatusKind_fmi2Terminated, &mut terminated)
-                    )
-                };
+                let (st, terminated) = status_query!(
+                    self,
+                    i,
+                    fmi2GetBooleanStatus(fmi2StatusKind_fmi2Terminated, -1)
+                );
                 check!(
                     self,
                     st == OK && terminated == 1,
@@ -2138,26 +2136,36 @@ impl<'a> Driver<'a> {
             return;
         }
         let bytes = self.snapshot(i).expect("not fatal");
+        let shadow = self.instances[i].shadow;
+        self.keep_handle(
+            i,
+            "fmi2GetFMUstate",
+            reuse,
+            Handle {
+                ptr: slot,
+                bytes,
+                canonical: true,
+                shadow,
+            },
+        );
+    }
+
+    /// Keeps the FMU state `handle.ptr` that `function` returned OK: into the handle `reuse` it
+    /// was given (which must come back unchanged), or as a new handle (at most 8 are kept, the
+    /// oldest is freed).
+    fn keep_handle(&mut self, i: usize, function: &str, reuse: Option<usize>, handle: Handle) {
         match reuse {
             Some(h) => {
                 check!(
                     self,
-                    slot == self.handles[h].ptr,
-                    "fmi2GetFMUstate replaced a reused handle"
+                    handle.ptr == self.handles[h].ptr,
+                    "{function} replaced the reused handle it was given"
                 );
-                self.handles[h].bytes = bytes;
-                self.handles[h].canonical = true;
-                self.handles[h].shadow = self.instances[i].shadow;
+                self.handles[h] = handle;
             }
             None => {
-                check!(self, !slot.is_null(), "fmi2GetFMUstate OK but NULL");
-                let shadow = self.instances[i].shadow;
-                self.handles.push(Handle {
-                    ptr: slot,
-                    bytes,
-                    canonical: true,
-                    shadow,
-                });
+                check!(self, !handle.ptr.is_null(), "{function} OK but NULL");
+                self.handles.push(handle);
                 if self.handles.len() > 8 {
                     self.free_handle(i, 0);
                 }
@@ -2199,6 +2207,20 @@ impl<'a> Driver<'a> {
         }
     }
 
+    /// What the master knows after fmi2SetFMUstate(handle `h`) succeeded: the state, history
+    /// and shadow the handle holds, no settings since. Returns the handle's bytes.
+    fn note_restored(&mut self, i: usize, h: usize) -> Vec<u8> {
+        self.stats.states_restored += 1;
+        let bytes = self.handles[h].bytes.clone();
+        let state = self.blob_state(&bytes);
+        let inst = &mut self.instances[i];
+        inst.state = state;
+        inst.set_reals.clear();
+        inst.set_integers.clear();
+        inst.shadow = self.handles[h].shadow;
+        bytes
+    }
+
     fn set_fmu_state(&mut self, i: usize) {
         let h = self.pick_handle().filter(|_| !self.input.chance(5));
         let p = h.map_or(ptr::null_mut(), |h| self.handles[h].ptr);
@@ -2214,12 +2236,7 @@ impl<'a> Driver<'a> {
             return;
         };
         if s == OK {
-            self.stats.states_restored += 1;
-            let bytes = self.handles[h].bytes.clone();
-            self.instances[i].state = self.blob_state(&bytes);
-            self.instances[i].set_reals.clear();
-            self.instances[i].set_integers.clear();
-            self.instances[i].shadow = self.handles[h].shadow;
+            let bytes = self.note_restored(i, h);
             if self.handles[h].canonical {
                 let now = self.snapshot(i);
                 let now = now.unwrap_or_default();
@@ -2440,30 +2457,17 @@ impl<'a> Driver<'a> {
             if !known {
                 self.stats.mutated_blobs_accepted += 1;
             }
-            match into {
-                Some(h) => {
-                    check!(
-                        self,
-                        slot == self.handles[h].ptr,
-                        "deserializing into a handle replaced it"
-                    );
-                    self.handles[h].bytes = blob;
-                    self.handles[h].canonical = known;
-                    self.handles[h].shadow = Shadow::UNKNOWN;
-                }
-                None => {
-                    check!(self, !slot.is_null(), "fmi2DeSerializeFMUstate OK but NULL");
-                    self.handles.push(Handle {
-                        ptr: slot,
-                        bytes: blob,
-                        canonical: known,
-                        shadow: Shadow::UNKNOWN,
-                    });
-                    if self.handles.len() > 8 {
-                        self.free_handle(i, 0);
-                    }
-                }
-            }
+            self.keep_handle(
+                i,
+                "fmi2DeSerializeFMUstate",
+                into,
+                Handle {
+                    ptr: slot,
+                    bytes: blob,
+                    canonical: known,
+                    shadow: Shadow::UNKNOWN,
+                },
+            );
             // Use it at once half of the time, so that accepted odd states get exercised.
             if self.input.chance(50) {
                 let h = into.unwrap_or(self.handles.len() - 1);
@@ -2476,12 +2480,7 @@ impl<'a> Driver<'a> {
                     |d, c| unsafe { api!(d, fmi2SetFMUstate(c, p)) },
                 );
                 if s == OK {
-                    self.stats.states_restored += 1;
-                    let bytes = self.handles[h].bytes.clone();
-                    self.instances[i].state = self.blob_state(&bytes);
-                    self.instances[i].set_reals.clear();
-                    self.instances[i].set_integers.clear();
-                    self.instances[i].shadow = self.handles[h].shadow;
+                    self.note_restored(i, h);
                     self.check_all_reals(i, &format!("after restoring a {what} blob"), false);
                 }
             }
