@@ -29,6 +29,50 @@ fn gear_field(r: u32) -> Option<(usize, u32)> {
     (i < N_GEAR).then_some((i, field))
 }
 
+/// The field of `p` that the Real parameter `r` sets (its one spelling: the defaults, the
+/// setter, the getter and the FMU state all go through it).
+fn param_slot(p: &mut Params, r: u32) -> Option<&mut f64> {
+    Some(match r {
+        vr::GRAVITY => &mut p.gravity,
+        vr::MASS => &mut p.mass,
+        vr::INERTIA_PITCH => &mut p.inertia_pitch,
+        vr::INERTIA_ROLL => &mut p.inertia_roll,
+        vr::LIFT_FRACTION => &mut p.lift_fraction,
+        vr::SINK_SPEED => &mut p.sink_speed,
+        vr::CLEARANCE => &mut p.clearance,
+        vr::INITIAL_PITCH => &mut p.pitch0,
+        vr::INITIAL_PITCH_RATE => &mut p.pitch_rate0,
+        vr::INITIAL_ROLL => &mut p.roll0,
+        vr::INITIAL_ROLL_RATE => &mut p.roll_rate0,
+        vr::ANGLE_LIMIT => &mut p.angle_limit,
+        _ => match gear_field(r) {
+            Some((i, vr::GEAR_X)) => &mut p.gear[i].0,
+            Some((i, vr::GEAR_Y)) => &mut p.gear[i].1,
+            _ => return None,
+        },
+    })
+}
+
+/// The start value of the Real `r` in the table (0 if it has none).
+fn start(r: u32) -> f64 {
+    variables::VARIABLES
+        .iter()
+        .find(|v| v.value_reference == r)
+        .and_then(Variable::start_real)
+        .unwrap_or(0.0)
+}
+
+/// The parameters at the table's start values, each set through its slot.
+fn default_params() -> Params {
+    let mut p = Params::default();
+    for v in real_parameters() {
+        let slot = param_slot(&mut p, v.value_reference)
+            .unwrap_or_else(|| panic!("the table's parameter {} has no field", v.name));
+        *slot = v.start_real().unwrap_or(0.0);
+    }
+    p
+}
+
 /// The state of one Airframe instance.
 #[derive(Clone)]
 pub struct AirframeFmu {
@@ -49,62 +93,12 @@ pub struct AirframeFmu {
 }
 
 impl AirframeFmu {
-    fn start(vr: u32) -> f64 {
-        variables::VARIABLES
-            .iter()
-            .find(|v| v.value_reference == vr)
-            .and_then(Variable::start_real)
-            .unwrap_or(0.0)
-    }
-
-    fn default_params() -> Params {
-        Params {
-            gravity: Self::start(vr::GRAVITY),
-            mass: Self::start(vr::MASS),
-            inertia_pitch: Self::start(vr::INERTIA_PITCH),
-            inertia_roll: Self::start(vr::INERTIA_ROLL),
-            lift_fraction: Self::start(vr::LIFT_FRACTION),
-            sink_speed: Self::start(vr::SINK_SPEED),
-            clearance: Self::start(vr::CLEARANCE),
-            pitch0: Self::start(vr::INITIAL_PITCH),
-            pitch_rate0: Self::start(vr::INITIAL_PITCH_RATE),
-            roll0: Self::start(vr::INITIAL_ROLL),
-            roll_rate0: Self::start(vr::INITIAL_ROLL_RATE),
-            angle_limit: Self::start(vr::ANGLE_LIMIT),
-            gear: std::array::from_fn(|i| {
-                (
-                    Self::start(vr::gear(i + 1, vr::GEAR_X)),
-                    Self::start(vr::gear(i + 1, vr::GEAR_Y)),
-                )
-            }),
-        }
-    }
-
     fn param_slot(&mut self, r: u32) -> Option<&mut f64> {
-        let p = &mut self.params;
-        Some(match r {
-            vr::GRAVITY => &mut p.gravity,
-            vr::MASS => &mut p.mass,
-            vr::INERTIA_PITCH => &mut p.inertia_pitch,
-            vr::INERTIA_ROLL => &mut p.inertia_roll,
-            vr::LIFT_FRACTION => &mut p.lift_fraction,
-            vr::SINK_SPEED => &mut p.sink_speed,
-            vr::CLEARANCE => &mut p.clearance,
-            vr::INITIAL_PITCH => &mut p.pitch0,
-            vr::INITIAL_PITCH_RATE => &mut p.pitch_rate0,
-            vr::INITIAL_ROLL => &mut p.roll0,
-            vr::INITIAL_ROLL_RATE => &mut p.roll_rate0,
-            vr::ANGLE_LIMIT => &mut p.angle_limit,
-            _ => match gear_field(r) {
-                Some((i, vr::GEAR_X)) => &mut p.gear[i].0,
-                Some((i, vr::GEAR_Y)) => &mut p.gear[i].1,
-                _ => return None,
-            },
-        })
+        param_slot(&mut self.params, r)
     }
 
     fn param(&self, r: u32) -> Option<f64> {
-        self.clone().param_slot(r).map(|x| *x)
+        param_slot(&mut self.params.clone(), r).map(|x| *x)
     }
 
     /// The state now: integrated, or the provisional initial state before initialization.
@@ -173,9 +167,9 @@ impl FmuModel for AirframeFmu {
     const GUID: &'static str = crate::GUID;
 
     fn new() -> Self {
-        let forces = std::array::from_fn(|i| Self::start(vr::gear(i + 1, vr::GEAR_FORCE)));
+        let forces = std::array::from_fn(|i| start(vr::gear(i + 1, vr::GEAR_FORCE)));
         AirframeFmu {
-            params: Self::default_params(),
+            params: default_params(),
             start_time: 0.0,
             time: 0.0,
             initialized: false,

@@ -36,7 +36,7 @@ pub const PITCH: usize = 1;
 pub const ROLL: usize = 2;
 
 /// Parameters, as set through the FMI interface.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Params {
     pub gravity: f64,
     pub mass: f64,
