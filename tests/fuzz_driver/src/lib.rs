@@ -296,7 +296,7 @@ macro_rules! api {
 
 /// `self.checked` for an FMI function whose only argument is the instance (`fmi2Reset(c)`, ...):
 /// the function is named once, for the call and for the trace. `pure: bool` gives the status;
-/// `on_ok: State`, for a call that changes the state, makes that transition when the call
+/// `on_ok: Phase`, for a call that changes the state, makes that transition when the call
 /// succeeds and gives whether it did.
 macro_rules! checked_call {
     ($d:expr, $i:expr, $f:ident, pure: $pure:expr) => {
@@ -383,22 +383,16 @@ impl Bytes<'_> {
     }
 }
 
-/// The FMI 2.0 Co-Simulation states (FMI 2.0.x, 4.2.4), as the master sees them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum State {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    Fatal,
-}
-
-use State::*;
+// The FMI 2.0 Co-Simulation states (FMI 2.0.x, 4.2.4), as the master tracks them: the names are
+// the FMI layer's `Phase`, the standard's list; what the oracle knows of them (where each
+// function is allowed, the transitions, the phase byte of a saved state) is written here from
+// the standard, independent of the state machine it checks.
+use fmi2_export::Phase;
+use Phase::*;
 
 /// Where the standard's call-sequence table allows each function (Co-Simulation; this FMU never
 /// runs asynchronously, so there is no StepInProgress/StepCanceled; fmi2CancelStep has no state).
-fn allowed(function: &str, s: State) -> bool {
+fn allowed(function: &str, s: Phase) -> bool {
     let any = !matches!(s, Fatal);
     match function {
         "fmi2SetDebugLogging"
@@ -480,16 +474,16 @@ mod envelope {
     }
 }
 
-fn state_of_byte(b: u8) -> Option<State> {
-    [
-        Instantiated,
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        Terminated,
-    ]
-    .get(b as usize)
-    .copied()
+/// The state a saved FMU state's phase byte stands for (a Fatal instance cannot be saved).
+fn state_of_byte(b: u8) -> Option<Phase> {
+    Some(match b {
+        0 => Instantiated,
+        1 => InitializationMode,
+        2 => StepComplete,
+        3 => StepFailed,
+        4 => Terminated,
+        _ => return None,
+    })
 }
 
 /// Log categories in declaration order; `events, warning, discard, error, fatal, all`.
@@ -508,7 +502,7 @@ struct Instance {
     log: Box<Log>,
     /// Was a logger callback given?
     logger: bool,
-    state: State,
+    state: Phase,
     /// Which categories are switched on (the shadow of fmi2SetDebugLogging).
     on: [bool; 6],
     /// Values set since the last (re)start: value reference, bits of a Real or an Integer.
@@ -671,7 +665,7 @@ fn variable(r: u32) -> Option<&'static Variable> {
 }
 
 /// Would the standard (and the model description) refuse setting `v` to `x` in state `s`?
-fn must_refuse_set(v: Option<&Variable>, base: BaseType, s: State, real: Option<f64>) -> bool {
+fn must_refuse_set(v: Option<&Variable>, base: BaseType, s: Phase, real: Option<f64>) -> bool {
     let Some(v) = v else { return true };
     if v.base_type() != base {
         return true;
@@ -890,7 +884,7 @@ impl<'a> Driver<'a> {
     }
 
     /// The state's phase as written in a blob.
-    fn blob_state(&self, blob: &[u8]) -> State {
+    fn blob_state(&self, blob: &[u8]) -> Phase {
         let phase = envelope::phase_at(blob).and_then(|p| blob.get(p).copied());
         match phase.and_then(state_of_byte) {
             Some(s) => s,
@@ -1296,7 +1290,7 @@ impl<'a> Driver<'a> {
 
     /// The state transition of a call that succeeded with status `s` (the standard's
     /// transitions on fmi2OK; a refused call leaves the state). Returns whether it moved.
-    fn moves_on_ok(&mut self, i: usize, s: fmi2Status, next: State) -> bool {
+    fn moves_on_ok(&mut self, i: usize, s: fmi2Status, next: Phase) -> bool {
         if s == OK {
             self.instances[i].state = next;
         }
