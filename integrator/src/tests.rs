@@ -921,3 +921,78 @@ fn a_root_where_the_secant_stalls_is_found_by_bisection() {
         events[0].time
     );
 }
+
+/// x' = t^4 with a purely absolute tolerance: the error estimate of a step of size h is K h^5
+/// wherever it starts (both formulas of the pair integrate cubics exactly), so the
+/// I-controller's law h_next = 0.9 h err^(-1/5) has one fixed point, h* = 0.9 K^(-1/5).
+fn quartic_rate() -> impl HybridSystem<1, 0> {
+    smooth(|t, _, dx| dx[0] = t * t * t * t)
+}
+
+/// The accepted step sizes of a run of [`quartic_rate`] over [0, t1] from the proposal `h0`
+/// (0: automatic), and its statistics.
+fn quartic_steps(h0: f64, t1: f64) -> (Vec<f64>, Statistics) {
+    let tol = Tolerances::new(0.0, [1e-9]);
+    let (mut t, mut x, mut m) = (0.0, [0.0], 0);
+    let mut integ = Integrator::new();
+    integ.set_proposed_step(h0);
+    let mut seen = Seen::new();
+    integ
+        .advance(&quartic_rate(), &tol, &mut t, &mut x, &mut m, t1, &mut seen)
+        .unwrap();
+    let mut t_prev = 0.0;
+    let steps = seen
+        .points
+        .iter()
+        .map(|p| {
+            let h = p.0 - t_prev;
+            t_prev = p.0;
+            h
+        })
+        .collect();
+    (steps, integ.statistics())
+}
+
+/// On a problem whose error estimate is K h^5, the steps grow (tenfold at most) to the
+/// controller's fixed point h* and stay there: the step whose error is 0.9^5 of the tolerance.
+#[test]
+fn the_step_settles_where_the_error_is_a_fixed_fraction_of_the_tolerance() {
+    let (steps, stats) = quartic_steps(0.0, 2.0);
+    assert_eq!(stats.rejected, 0, "{stats:?}");
+    let full = &steps[..steps.len() - 1]; // the last one ends the interval
+    let h_star = full[full.len() - 1];
+    let settled: Vec<f64> = full
+        .iter()
+        .copied()
+        .skip_while(|&h| h < 0.99 * h_star)
+        .collect();
+    assert!(settled.len() >= 10, "{steps:?}");
+    for h in &settled {
+        assert!(
+            // Constant to the rounding of the error estimate (its sum cancels to 1e-9 here).
+            (h / h_star - 1.0).abs() < 1e-7,
+            "steps {settled:?} are not constant"
+        );
+    }
+    // Before, each step grows tenfold at most.
+    assert!(
+        full.windows(2).all(|w| w[1] <= 10.0 * w[0] * (1.0 + 1e-12)),
+        "{steps:?}"
+    );
+}
+
+/// A rejected step is retried at the size its error estimate asks for: err^(1/5) / 0.9 times
+/// shorter, at most 5 times. From a proposal 20 h* (error 0.59 · 20^5 = 1.9e6) it is retried at
+/// 4 h* (the largest reduction), and from there (error 604) at exactly h*.
+#[test]
+fn a_rejected_step_is_retried_at_the_size_its_error_asks_for() {
+    let (steps, _) = quartic_steps(0.0, 2.0);
+    let h_star = steps[steps.len() - 2];
+    let (steps, stats) = quartic_steps(20.0 * h_star, 2.0);
+    assert_eq!(stats.rejected, 2, "{stats:?}");
+    assert!(
+        (steps[0] / h_star - 1.0).abs() < 1e-7,
+        "first accepted step {} vs h* = {h_star}",
+        steps[0]
+    );
+}
