@@ -441,3 +441,29 @@ fn only_a_crushed_gas_volume_is_discarded() {
         assert_eq!(fresh.get(vr::LOWER_POSITION), y_l);
     }
 }
+
+#[test]
+fn a_chattering_rest_in_one_long_step_is_discarded_and_shorter_steps_complete() {
+    // docs/oleostrut.md §13.1 item 14, §14.3: after the default landing at tolerance 1e-4 the
+    // strut comes to rest where the top-out stop's switching function chatters (thousands of
+    // events per second). The chattering guard counts events per fmi2DoStep, so one 10 s step
+    // passes its 10 000 and is discarded at the last accepted point; 1 s steps complete.
+    let mut f = Fmu::initializing("chatter 10 s", Some(1e-4));
+    assert_eq!(f.exit(), OK);
+    assert_eq!(f.step(10.0), DISCARD, "{:?}", f.log.texts().last());
+    assert!(
+        f.log.contains("chattering switching surface"),
+        "{:?}",
+        f.log.texts().last()
+    );
+    let t = f.last_successful_time();
+    assert!(t > 1.5 && t < 10.0, "discarded at t = {t} s");
+    assert!(f.terminated());
+
+    let mut g = Fmu::initializing("chatter 1 s", Some(1e-4));
+    assert_eq!(g.exit(), OK);
+    for _ in 0..10 {
+        g.advance(1.0);
+    }
+    g.all_outputs_finite();
+}

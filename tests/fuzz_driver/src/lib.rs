@@ -69,8 +69,9 @@ pub mod expected {
 /// Why a valid fmi2DoStep may end with fmi2Discard (docs/oleostrut.md §13.1 item 14, §14.5,
 /// §15.1, §15.3), as bits of a licence: the driver grants a licence only where its own record
 /// of the instance shows that cause to be possible, and a Discard without one is a failure.
-/// With valid parameters the model discards only where the gas volume is driven to zero; the
-/// other Discards guard against inputs, parameters or step sizes too extreme to integrate.
+/// With valid parameters the model discards where the gas volume is driven to zero or one step
+/// passes a per-step guard (the work budget, more than 10 000 events); the other Discards guard
+/// against inputs, parameters or step sizes too extreme to integrate.
 mod discard {
     /// The gas volume collapses, or an input jump has no finite energy (§14.5, §15.3).
     pub const COLLAPSE: u8 = 1;
@@ -85,10 +86,10 @@ mod discard {
     /// A blob altered and re-checksummed whose phase byte says initialized while its payload
     /// holds no initialized model (only a deserialized state can be that).
     pub const ALTERED: u8 = 16;
-    /// More than 10 000 events in one call (§14.5). Not in §13.1 item 14's list, but real: the
-    /// default landing at tolerance 1e-4 in one 10 s step chatters on the top-out stop, where
-    /// the strut comes to rest (measured: Discard at t = 3.52 s; 1 s steps and tolerance 1e-6
-    /// complete). Licensed for steps longer than [`CHATTER_STEP`] only.
+    /// More than 10 000 events in one call (§13.1 item 14, §14.5): the default landing at
+    /// tolerance 1e-4 in one 10 s step chatters on the top-out stop, where the strut comes to
+    /// rest (Discard at t = 3.52 s; 1 s steps and tolerance 1e-6 complete; tests/abuse.rs).
+    /// Licensed for steps longer than [`CHATTER_STEP`] only.
     pub const CHATTER: u8 = 32;
     pub const CHATTER_STEP: f64 = 1.0;
     /// The phrases of the logged reasons (src/strut/fmu.rs) and the cause each belongs to.
