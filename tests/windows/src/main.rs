@@ -11,6 +11,7 @@
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::process::ExitCode;
 
+use fmi2_test_support::c_text;
 use libloading::{Library, Symbol};
 use oleostrut_table::vr;
 
@@ -45,14 +46,8 @@ extern "C" fn logger(
     category: *const c_char,
     message: *const c_char,
 ) {
-    let text = |p: *const c_char| {
-        if p.is_null() {
-            String::new()
-        } else {
-            // SAFETY: the FMU passes NUL-terminated strings.
-            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-        }
-    };
+    // SAFETY: the FMU passes NULL or NUL-terminated strings.
+    let text = |p| unsafe { c_text(p) }.unwrap_or_default();
     eprintln!("log status={status} [{}] {}", text(category), text(message));
 }
 
