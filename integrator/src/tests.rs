@@ -340,6 +340,8 @@ fn discontinuous_rhs_is_handled_exactly() {
     }
 }
 
+/// A switching surface crossed exactly at the end of a call: the event is reported in that call
+/// with the modes already updated, and the next call starts past it with no second event.
 #[test]
 fn event_exactly_at_t_end() {
     let tol = tolerances(1e-8, 1e-8, f64::INFINITY);
@@ -420,6 +422,8 @@ fn impact_at_start_integrates_in_contact() {
     assert!(x[0] < 0.0 && x[1] > -3.05, "{x:?}");
 }
 
+/// A right-hand side that leaves its domain (x' = -1/x at x = 0) stops the call at the last
+/// accepted point, near the singularity, with a consistent state.
 #[test]
 fn out_of_domain_stops_at_last_good_point() {
     let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
@@ -445,6 +449,8 @@ fn out_of_domain_stops_at_last_good_point() {
     );
 }
 
+/// A NaN derivative is reported as NonFinite at the last finite point, and a NaN start is
+/// refused at once.
 #[test]
 fn non_finite_derivative_is_reported() {
     let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
@@ -464,6 +470,8 @@ fn non_finite_derivative_is_reported() {
     );
 }
 
+/// A sliding mode stops the call with TooManyEvents on the surface, after about
+/// MAX_EVENTS_PER_CALL events.
 #[test]
 fn chattering_reports_too_many_events() {
     let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
