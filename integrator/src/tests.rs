@@ -874,16 +874,21 @@ fn the_observer_sees_each_accepted_step_once_and_changes_nothing() {
     assert_eq!(modes, m);
 }
 
-/// The time of the first accepted step of x' = -λ x from x = 1 (tolerances 1e-6).
-fn first_step(lambda: f64) -> f64 {
-    let sys = smooth(move |_, x: &[f64; 1], dx| dx[0] = -lambda * x[0]);
-    let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
-    let (mut t, mut x, mut m) = (0.0, [1.0], 0);
+/// The first accepted step of x' = -λ x + c from x0 with tolerances (relative, absolute).
+fn first_step_of(lambda: f64, c: f64, x0: f64, (rtol, atol): (f64, f64)) -> f64 {
+    let sys = smooth(move |_, x: &[f64; 1], dx| dx[0] = -lambda * x[0] + c);
+    let tol = tolerances(rtol, atol, f64::INFINITY);
+    let (mut t, mut x, mut m) = (0.0, [x0], 0);
     let mut seen = Seen::new();
     Integrator::new()
         .advance(&sys, &tol, &mut t, &mut x, &mut m, 1.0, &mut seen)
         .unwrap();
     seen.points[0].0
+}
+
+/// The first accepted step of x' = -λ x from x = 1 (tolerances 1e-6).
+fn first_step(lambda: f64) -> f64 {
+    first_step_of(lambda, 0.0, 1.0, (1e-6, 1e-6))
 }
 
 /// The first step is set by the local error its second derivative implies (Hairer's estimate,
@@ -1002,5 +1007,100 @@ fn a_rejected_step_is_retried_at_the_size_its_error_asks_for() {
         (steps[0] / h_star - 1.0).abs() < 1e-7,
         "first accepted step {} vs h* = {h_star}",
         steps[0]
+    );
+}
+
+/// The first step is a fifth root of the tolerance: 1e5 times tighter, 10 times shorter.
+#[test]
+fn the_first_step_scales_with_the_fifth_root_of_the_tolerance() {
+    let ratio =
+        first_step_of(10.0, 0.0, 1.0, (1e-6, 1e-6)) / first_step_of(10.0, 0.0, 1.0, (1e-11, 1e-11));
+    assert!(
+        (ratio - 10.0).abs() < 1e-3 * 10.0,
+        "ratio {ratio}, expected 10"
+    );
+}
+
+/// Under a relative tolerance the first step does not depend on the scale of the state.
+#[test]
+fn the_first_step_of_a_relative_tolerance_problem_is_scale_free() {
+    let tol = (1e-6, 1e-15);
+    let (small, large) = (
+        first_step_of(10.0, 0.0, 1e3, tol),
+        first_step_of(10.0, 0.0, 1e6, tol),
+    );
+    assert!(
+        (small / large - 1.0).abs() < 1e-6,
+        "first steps {small} and {large}"
+    );
+}
+
+/// Slower than its own time scale (λ < 1 s⁻¹), the first derivative bounds the first step:
+/// h ∝ (tol / ‖x'‖)^(1/5), so 4 times the rate gives a step 4^(1/5) = 1.32 times shorter.
+#[test]
+fn a_slow_start_takes_its_first_step_from_the_first_derivative() {
+    let ratio = first_step(0.01) / first_step(0.04);
+    let expected = 4f64.powf(0.2);
+    assert!(
+        (ratio - expected).abs() < 1e-3 * expected,
+        "ratio {ratio}, expected {expected}"
+    );
+}
+
+/// A start whose state is zero to the tolerance gives no scale: the cautious fixed first step
+/// of 1e-6 s, whatever the rate (x' = 1 from 0 and from 1e-12).
+#[test]
+fn a_start_at_zero_takes_the_fixed_first_step() {
+    for x0 in [0.0, 1e-12] {
+        let h = first_step_of(0.0, 1.0, x0, (1e-6, 1e-6));
+        assert!((h / 1e-6 - 1.0).abs() < 1e-9, "x0 = {x0}: first step {h}");
+    }
+}
+
+/// The proposal after a step of [`quartic_rate`] from `t0 = 0` over `t1` with the proposal `h0`.
+fn quartic_proposal_after(h0: f64, t1: f64) -> f64 {
+    let tol = Tolerances::new(0.0, [1e-9]);
+    let (mut t, mut x, mut m) = (0.0, [0.0], 0);
+    let mut integ = Integrator::new();
+    integ.set_proposed_step(h0);
+    integ
+        .advance(
+            &quartic_rate(),
+            &tol,
+            &mut t,
+            &mut x,
+            &mut m,
+            t1,
+            &mut |_| {},
+        )
+        .unwrap();
+    assert_eq!(integ.statistics().steps, 1);
+    integ.proposed_step()
+}
+
+/// A step cut to end the interval, not much shorter than the proposal, whose error asks for a
+/// shorter step: the proposal becomes what its error asks for (h*, not the cut step's size).
+#[test]
+fn a_clipped_step_whose_error_asks_for_less_proposes_what_it_asks() {
+    let (steps, _) = quartic_steps(0.0, 2.0);
+    let h_star = steps[steps.len() - 2];
+    let p = 1.05 * h_star; // error 0.75 of the tolerance: accepted
+    let next = quartic_proposal_after(p, 0.8 * p);
+    assert!(
+        (next / h_star - 1.0).abs() < 1e-7,
+        "proposal {next}, h* = {h_star}"
+    );
+}
+
+/// A sliver cut to end the interval grows the proposal to at most ten times its own size (and
+/// never shrinks it): from 0.5 h* over 0.08 h*, the next proposal is 0.8 h*.
+#[test]
+fn a_clipped_sliver_grows_the_proposal_tenfold_at_most() {
+    let (steps, _) = quartic_steps(0.0, 2.0);
+    let h_star = steps[steps.len() - 2];
+    let next = quartic_proposal_after(0.5 * h_star, 0.08 * h_star);
+    assert!(
+        (next / (0.8 * h_star) - 1.0).abs() < 1e-9,
+        "proposal {next}, h* = {h_star}"
     );
 }
