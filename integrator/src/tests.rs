@@ -1104,3 +1104,53 @@ fn a_clipped_sliver_grows_the_proposal_tenfold_at_most() {
         "proposal {next}, h* = {h_star}"
     );
 }
+
+/// Faster than the tolerance can follow from the start (x' = -1000 x at 1e-6), the first step
+/// is bounded by the state's own time scale: 1 % of 1/λ, made 100 times more cautious.
+#[test]
+fn a_fast_start_takes_a_fraction_of_its_time_scale() {
+    let h = first_step(1000.0);
+    assert!(
+        (h / 1e-5 - 1.0).abs() < 1e-9,
+        "first step {h}, expected 1e-5"
+    );
+}
+
+/// A start at an equilibrium (x' = 1 - x from x = 1) gives neither a rate nor a curvature:
+/// Hairer's fixed 1e-6 s, made 100 times more cautious, 1e-8 s.
+#[test]
+fn a_start_at_an_equilibrium_takes_the_smallest_fixed_step() {
+    let h = first_step_of(1.0, 1.0, 1.0, (1e-6, 1e-6));
+    assert!(
+        (h / 1e-8 - 1.0).abs() < 1e-9,
+        "first step {h}, expected 1e-8"
+    );
+}
+
+/// Near the edge of its domain (x' = -1, defined for x > 0.995, from x = 1) the probe of the
+/// first-step estimate is shortened until it stays inside, so the first step stays cautious.
+#[test]
+fn a_start_near_a_domain_edge_shortens_its_probe() {
+    let sys = system(
+        |_, x: &[f64; 1], _, dx: &mut [f64; 1]| {
+            if x[0] <= 0.995 {
+                return Err(OutOfDomain);
+            }
+            dx[0] = -1.0;
+            Ok(())
+        },
+        |_, _, _: &mut [f64; 0]| {},
+    );
+    let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
+    let (mut t, mut x, mut m) = (0.0, [1.0], 0);
+    let mut seen = Seen::new();
+    let mut integ = Integrator::new();
+    integ
+        .advance(&sys, &tol, &mut t, &mut x, &mut m, 0.004, &mut seen)
+        .unwrap();
+    let h = seen.points[0].0;
+    assert!(
+        h < 1e-3,
+        "first step {h} of a 4 ms interval 5 ms from the edge"
+    );
+}
