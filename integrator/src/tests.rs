@@ -874,16 +874,31 @@ fn the_observer_sees_each_accepted_step_once_and_changes_nothing() {
     assert_eq!(modes, m);
 }
 
+/// One call over [0, t1] of a one-state system from x0 and the proposal h0 (0: automatic),
+/// watched: what the observer saw, and the integrator after it.
+fn observed<S: HybridSystem<1, M>, const M: usize>(
+    sys: &S,
+    tol: &Tolerances<1>,
+    x0: f64,
+    h0: f64,
+    t1: f64,
+) -> (Seen<1, M>, Integrator<1, M>) {
+    let (mut t, mut x) = (0.0, [x0]);
+    let mut m = Integrator::<1, M>::restart_modes(sys, t, &x);
+    let mut integ = Integrator::new();
+    integ.set_proposed_step(h0);
+    let mut seen = Seen::new();
+    integ
+        .advance(sys, tol, &mut t, &mut x, &mut m, t1, &mut seen)
+        .unwrap();
+    (seen, integ)
+}
+
 /// The first accepted step of x' = -λ x + c from x0 with tolerances (relative, absolute).
 fn first_step_of(lambda: f64, c: f64, x0: f64, (rtol, atol): (f64, f64)) -> f64 {
     let sys = smooth(move |_, x: &[f64; 1], dx| dx[0] = -lambda * x[0] + c);
     let tol = tolerances(rtol, atol, f64::INFINITY);
-    let (mut t, mut x, mut m) = (0.0, [x0], 0);
-    let mut seen = Seen::new();
-    Integrator::new()
-        .advance(&sys, &tol, &mut t, &mut x, &mut m, 1.0, &mut seen)
-        .unwrap();
-    seen.points[0].0
+    observed(&sys, &tol, x0, 0.0, 1.0).0.points[0].0
 }
 
 /// The first accepted step of x' = -λ x from x = 1 (tolerances 1e-6).
@@ -896,11 +911,15 @@ fn first_step(lambda: f64) -> f64 {
 /// step 16^(1/5) = 1.74 times shorter (the first derivative alone would give 4^(1/5) = 1.32).
 #[test]
 fn the_first_step_follows_the_second_derivative() {
-    let ratio = first_step(10.0) / first_step(40.0);
-    let expected = 16f64.powf(0.2);
+    assert_first_steps_ratio(10.0, 40.0, 16f64.powf(0.2));
+}
+
+/// first_step(slow) / first_step(fast) is `expected` to 1e-3.
+fn assert_first_steps_ratio(slow: f64, fast: f64, expected: f64) {
+    let ratio = first_step(slow) / first_step(fast);
     assert!(
         (ratio - expected).abs() < 1e-3 * expected,
-        "first steps at λ = 10 and 40: ratio {ratio}, expected {expected}"
+        "first steps at λ = {slow} and {fast}: ratio {ratio}, expected {expected}"
     );
 }
 
@@ -945,14 +964,7 @@ fn quartic_rate() -> impl HybridSystem<1, 0> {
 /// The accepted step sizes of a run of [`quartic_rate`] over [0, t1] from the proposal `h0`
 /// (0: automatic), and its statistics.
 fn quartic_steps(h0: f64, t1: f64) -> (Vec<f64>, Statistics) {
-    let tol = Tolerances::new(0.0, [1e-9]);
-    let (mut t, mut x, mut m) = (0.0, [0.0], 0);
-    let mut integ = Integrator::new();
-    integ.set_proposed_step(h0);
-    let mut seen = Seen::new();
-    integ
-        .advance(&quartic_rate(), &tol, &mut t, &mut x, &mut m, t1, &mut seen)
-        .unwrap();
+    let (seen, integ) = observed(&quartic_rate(), &Tolerances::new(0.0, [1e-9]), 0.0, h0, t1);
     let mut t_prev = 0.0;
     let steps = seen
         .points
@@ -1039,12 +1051,7 @@ fn the_first_step_of_a_relative_tolerance_problem_is_scale_free() {
 /// h ∝ (tol / ‖x'‖)^(1/5), so 4 times the rate gives a step 4^(1/5) = 1.32 times shorter.
 #[test]
 fn a_slow_start_takes_its_first_step_from_the_first_derivative() {
-    let ratio = first_step(0.01) / first_step(0.04);
-    let expected = 4f64.powf(0.2);
-    assert!(
-        (ratio - expected).abs() < 1e-3 * expected,
-        "ratio {ratio}, expected {expected}"
-    );
+    assert_first_steps_ratio(0.01, 0.04, 4f64.powf(0.2));
 }
 
 /// A start whose state is zero to the tolerance gives no scale: the cautious fixed first step
@@ -1059,21 +1066,7 @@ fn a_start_at_zero_takes_the_fixed_first_step() {
 
 /// The proposal after a step of [`quartic_rate`] from `t0 = 0` over `t1` with the proposal `h0`.
 fn quartic_proposal_after(h0: f64, t1: f64) -> f64 {
-    let tol = Tolerances::new(0.0, [1e-9]);
-    let (mut t, mut x, mut m) = (0.0, [0.0], 0);
-    let mut integ = Integrator::new();
-    integ.set_proposed_step(h0);
-    integ
-        .advance(
-            &quartic_rate(),
-            &tol,
-            &mut t,
-            &mut x,
-            &mut m,
-            t1,
-            &mut |_| {},
-        )
-        .unwrap();
+    let (_, integ) = observed(&quartic_rate(), &Tolerances::new(0.0, [1e-9]), 0.0, h0, t1);
     assert_eq!(integ.statistics().steps, 1);
     integ.proposed_step()
 }
@@ -1142,13 +1135,7 @@ fn a_start_near_a_domain_edge_shortens_its_probe() {
         |_, _, _: &mut [f64; 0]| {},
     );
     let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
-    let (mut t, mut x, mut m) = (0.0, [1.0], 0);
-    let mut seen = Seen::new();
-    let mut integ = Integrator::new();
-    integ
-        .advance(&sys, &tol, &mut t, &mut x, &mut m, 0.004, &mut seen)
-        .unwrap();
-    let h = seen.points[0].0;
+    let h = observed(&sys, &tol, 1.0, 0.0, 0.004).0.points[0].0;
     assert!(
         h < 1e-3,
         "first step {h} of a 4 ms interval 5 ms from the edge"
