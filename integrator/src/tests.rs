@@ -1141,3 +1141,22 @@ fn a_start_near_a_domain_edge_shortens_its_probe() {
         "first step {h} of a 4 ms interval 5 ms from the edge"
     );
 }
+
+/// An infinite end or start time is refused at once as NonFinite, before any evaluation.
+#[test]
+fn an_infinite_end_or_start_time_is_refused() {
+    let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
+    for (t0, t1) in [(0.0, f64::INFINITY), (f64::NEG_INFINITY, 0.0)] {
+        let mut integ = Integrator::<2, 0>::new();
+        let (r, t, _, _, _) =
+            integrate(&mut integ, &oscillator(), &tol, (t0, [1.0, 0.0], 0), t1, 1);
+        assert!(
+            matches!(r, Err(SolverError::NonFinite { time }) if time.to_bits() == t0.to_bits()),
+            "[{t0}, {t1}]: {r:?}"
+        );
+        assert_eq!(
+            (t.to_bits(), integ.statistics().evaluations),
+            (t0.to_bits(), 0)
+        );
+    }
+}
