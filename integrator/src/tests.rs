@@ -1160,3 +1160,41 @@ fn an_infinite_end_or_start_time_is_refused() {
         );
     }
 }
+
+/// `max_step` bounds every step; 0 or a negative value means no bound (the same run, bit for
+/// bit, as an infinite one).
+#[test]
+fn max_step_bounds_every_step_and_zero_means_none() {
+    let run = |max_step: f64| {
+        let tol = tolerances(1e-6, 1e-6, max_step);
+        let (seen, integ) = observed(&decay(), &tol, 1.0, 0.0, 2.0);
+        let times: Vec<f64> = seen.points.iter().map(|p| p.0).collect();
+        (times, integ.statistics())
+    };
+    let (times, stats) = run(0.01);
+    assert!(stats.steps >= 200, "{stats:?}");
+    let mut t_prev = 0.0;
+    for &t in &times {
+        assert!(
+            t - t_prev <= 0.01 * (1.0 + 1e-12),
+            "a step of {} > max_step 0.01",
+            t - t_prev
+        );
+        t_prev = t;
+    }
+    let (free, _) = run(f64::INFINITY);
+    assert!(
+        free.len() < times.len() / 4,
+        "{} steps unbounded",
+        free.len()
+    );
+    for none in [0.0, -1.0] {
+        let (t, _) = run(none);
+        assert_eq!(t, free, "max_step {none}");
+    }
+}
+
+/// x' = -x: an exponential decay (one state, no switching function).
+fn decay() -> impl HybridSystem<1, 0> {
+    smooth(|_, x, dx| dx[0] = -x[0])
+}
