@@ -923,35 +923,39 @@ fn assert_first_steps_ratio(slow: f64, fast: f64, expected: f64) {
     );
 }
 
-/// g(t) = t − 1, but 1e-290 times flatter past its root: the secant through the bracket
+/// g(t) = t − t_r, but 1e-290 times flatter past its root: the secant through the bracket
 /// always lands next to its right end, so only the bisection safeguard makes progress.
 #[test]
 fn a_root_where_the_secant_stalls_is_found_by_bisection() {
-    let sys = system(
-        |_, _, _, dx: &mut [f64; 1]| {
-            dx[0] = 1.0;
-            Ok(())
-        },
-        |t, _, g: &mut [f64; 1]| {
-            g[0] = if t <= 1.0 {
-                t - 1.0
-            } else {
-                (t - 1.0) * 1e-290
-            }
-        },
-    );
-    // One step across the root (max_step 1.5 from t = 0).
-    let tol = tolerances(1e-6, 1e-6, 1.5);
-    let mut integ = Integrator::<1, 1>::new();
-    let (r, _, _, m, events) = integrate(&mut integ, &sys, &tol, (0.0, [0.0], 0), 1.5, 1);
-    r.unwrap();
-    assert_eq!(m, 1);
-    assert_eq!(events.len(), 1, "{events:?}");
-    assert!(
-        (events[0].time - 1.0).abs() < 1e-12,
-        "event at {} s, root at 1 s",
-        events[0].time
-    );
+    // At t = 1 and at t = 1e-3: the root is found to the root finder's width, 1e-14 of the
+    // step (the step across the root is at most 1.5 times the root time here).
+    for root in [1.0, 1e-3] {
+        let sys = system(
+            |_, _, _, dx: &mut [f64; 1]| {
+                dx[0] = 1.0;
+                Ok(())
+            },
+            move |t, _, g: &mut [f64; 1]| {
+                g[0] = if t <= root {
+                    t - root
+                } else {
+                    (t - root) * 1e-290
+                }
+            },
+        );
+        let tol = tolerances(1e-6, 1e-6, 1.5 * root);
+        let mut integ = Integrator::<1, 1>::new();
+        let start = (0.0, [0.0], 0);
+        let (r, _, _, m, events) = integrate(&mut integ, &sys, &tol, start, 1.5 * root, 1);
+        r.unwrap();
+        assert_eq!(m, 1);
+        assert_eq!(events.len(), 1, "{events:?}");
+        assert!(
+            (events[0].time - root).abs() < 2e-14 * root,
+            "event at {} s, root at {root} s",
+            events[0].time
+        );
+    }
 }
 
 /// x' = t^4 with a purely absolute tolerance: the error estimate of a step of size h is K h^5
