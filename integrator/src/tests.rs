@@ -1202,3 +1202,31 @@ fn max_step_bounds_every_step_and_zero_means_none() {
 fn decay() -> impl HybridSystem<1, 0> {
     smooth(|_, x, dx| dx[0] = -x[0])
 }
+
+/// A start at rest whose rate grows with time (x' = t from t = 0, x = 0): the probe of the
+/// first-step estimate, a step later in time, sees the curvature; the first step is 1e-6 s.
+#[test]
+fn a_start_at_rest_with_a_growing_rate_probes_later_in_time() {
+    let sys = smooth(|t, _: &[f64; 1], dx| dx[0] = t);
+    let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
+    let h = observed(&sys, &tol, 0.0, 0.0, 1.0).0.points[0].0;
+    assert!(
+        (h / 1e-6 - 1.0).abs() < 1e-9,
+        "first step {h}, expected 1e-6"
+    );
+}
+
+/// A huge but finite rate (x' = 1e300: its scaled norm overflows) still starts with a finite
+/// step and integrates: x(1) = 1 + 1e300.
+#[test]
+fn a_rate_whose_norm_overflows_still_starts() {
+    let sys = smooth(|_, _: &[f64; 1], dx| dx[0] = 1e300);
+    let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
+    let (seen, _) = observed(&sys, &tol, 1.0, 0.0, 1.0);
+    let (t, x) = (
+        seen.points.last().unwrap().0,
+        seen.points.last().unwrap().1[0],
+    );
+    assert_eq!(t, 1.0);
+    assert!((x / 1e300 - 1.0).abs() < 1e-12, "x(1) = {x:e}");
+}
