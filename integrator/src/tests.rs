@@ -442,10 +442,11 @@ fn out_of_domain_stops_at_last_good_point() {
         (t - 0.5).abs() < 1e-5 && x[0] < 1e-3,
         "stopped at {t}, x = {x:?}"
     );
+    // Each trial that left the domain was rejected and retried shorter, and counted.
+    let stats = integ.statistics();
     assert!(
-        integ.statistics().steps < 10_000,
-        "{:?}",
-        integ.statistics()
+        stats.steps < 10_000 && stats.rejected > 0 && stats.rejected < 10_000,
+        "{stats:?}"
     );
 }
 
