@@ -1231,3 +1231,31 @@ fn a_rate_whose_norm_overflows_still_starts() {
     assert_eq!(t, 1.0);
     assert!((x / 1e300 - 1.0).abs() < 1e-12, "x(1) = {x:e}");
 }
+
+/// Only the modes that change are reported: with two switching functions (the stop of
+/// `forced` and its time switch at 2.5 s), each index's events alternate from its initial
+/// mode, and the time switch falls exactly once, at 2.5 s.
+#[test]
+fn each_event_reports_a_mode_that_changes() {
+    let sys = forced(0.4);
+    let tol = tolerances(1e-9, 1e-9, f64::INFINITY);
+    let x0 = [0.0, 2.0];
+    let m0 = Integrator::<2, 2>::restart_modes(&sys, 0.0, &x0);
+    let (r, _, _, _, events) =
+        integrate(&mut Integrator::new(), &sys, &tol, (0.0, x0, m0), 6.0, 24);
+    r.unwrap();
+    for index in 0..2 {
+        let mut bit = m0 & (1 << index) != 0;
+        for e in events.iter().filter(|e| e.index == index) {
+            assert_eq!(e.rising, !bit, "{e:?} in {events:?}");
+            bit = e.rising;
+        }
+    }
+    let time_switch: Vec<&Event> = events.iter().filter(|e| e.index == 1).collect();
+    assert_eq!(time_switch.len(), 1, "{events:?}");
+    assert!((time_switch[0].time - 2.5).abs() < 1e-12 && !time_switch[0].rising);
+    assert!(
+        events.iter().any(|e| e.index == 0),
+        "the stop engages: {events:?}"
+    );
+}
