@@ -42,201 +42,161 @@ fn integrate<S: HybridSystem<N, M>, const N: usize, const M: usize>(
 }
 
 // ---------------------------------------------------------------------------------------
-// Systems
+// Systems: each one its equations, given to `System` as two functions.
 
-/// x'' = -x.
-struct Oscillator;
-impl HybridSystem<2, 0> for Oscillator {
+/// A [`HybridSystem`] given by its derivative and its switching functions.
+struct System<D, G> {
+    derivative: D,
+    switching: G,
+}
+
+impl<const N: usize, const M: usize, D, G> HybridSystem<N, M> for System<D, G>
+where
+    D: Fn(f64, &[f64; N], u32, &mut [f64; N]) -> Result<(), OutOfDomain>,
+    G: Fn(f64, &[f64; N], &mut [f64; M]),
+{
     fn derivative(
         &self,
-        _t: f64,
-        x: &[f64; 2],
-        _m: u32,
-        dx: &mut [f64; 2],
+        t: f64,
+        x: &[f64; N],
+        modes: u32,
+        dx: &mut [f64; N],
     ) -> Result<(), OutOfDomain> {
-        dx[0] = x[1];
-        dx[1] = -x[0];
-        Ok(())
+        (self.derivative)(t, x, modes, dx)
     }
-    fn switching(&self, _t: f64, _x: &[f64; 2], _g: &mut [f64; 0]) {}
+    fn switching(&self, t: f64, x: &[f64; N], g: &mut [f64; M]) {
+        (self.switching)(t, x, g)
+    }
+}
+
+/// The system `x' = f(t, x, modes)` with the switching functions `g(t, x)`.
+fn system<const N: usize, const M: usize>(
+    derivative: impl Fn(f64, &[f64; N], u32, &mut [f64; N]) -> Result<(), OutOfDomain>,
+    switching: impl Fn(f64, &[f64; N], &mut [f64; M]),
+) -> impl HybridSystem<N, M> {
+    System {
+        derivative,
+        switching,
+    }
+}
+
+/// A smooth system (no switching function) whose derivative is always defined.
+fn smooth<const N: usize>(f: impl Fn(f64, &[f64; N], &mut [f64; N])) -> impl HybridSystem<N, 0> {
+    system(
+        move |t, x: &[f64; N], _, dx: &mut [f64; N]| {
+            f(t, x, dx);
+            Ok(())
+        },
+        |_, _, _: &mut [f64; 0]| {},
+    )
+}
+
+/// x'' = -x.
+fn oscillator() -> impl HybridSystem<2, 0> {
+    smooth(|_, x, dx| *dx = [x[1], -x[0]])
 }
 
 /// Van der Pol, mu = 1 (nonlinear, no closed form).
-struct VanDerPol;
-impl HybridSystem<2, 0> for VanDerPol {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 2],
-        _m: u32,
-        dx: &mut [f64; 2],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = x[1];
-        dx[1] = (1.0 - x[0] * x[0]) * x[1] - x[0];
-        Ok(())
-    }
-    fn switching(&self, _t: f64, _x: &[f64; 2], _g: &mut [f64; 0]) {}
+fn van_der_pol() -> impl HybridSystem<2, 0> {
+    smooth(|_, x, dx| *dx = [x[1], (1.0 - x[0] * x[0]) * x[1] - x[0]])
 }
 
 const GRAV: f64 = 9.81;
 
-/// Ball (unit mass) on a unilateral spring-damper ground: free fall while the height
-/// x0 > 0 (mode bit 0 set), stiff contact force -k x0 - c x1 otherwise. Counts calls that
-/// see the contact force with a height well above ground (would mean a straddled event).
-struct Ball {
-    k: f64,
-    c: f64,
-}
-impl HybridSystem<2, 1> for Ball {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 2],
-        m: u32,
-        dx: &mut [f64; 2],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = x[1];
-        dx[1] = if m & 1 != 0 {
-            -GRAV
-        } else {
-            -GRAV - self.k * x[0] - self.c * x[1]
-        };
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 2], g: &mut [f64; 1]) {
-        g[0] = x[0];
-    }
+/// Ball (unit mass) on a unilateral spring-damper ground (stiffness `k`, damping `c`): free
+/// fall while the height x0 > 0 (mode bit 0 set), stiff contact force -k x0 - c x1 otherwise.
+fn ball(k: f64, c: f64) -> impl HybridSystem<2, 1> {
+    system(
+        move |_, x, m, dx| {
+            let free = m & 1 != 0;
+            *dx = [
+                x[1],
+                if free {
+                    -GRAV
+                } else {
+                    -GRAV - k * x[0] - c * x[1]
+                },
+            ];
+            Ok(())
+        },
+        |_, x, g| g[0] = x[0],
+    )
 }
 
 /// x0' = 1 below x0 = 1 (bit set, g = 1 - x0 > 0), 2 above; x1' = x0.
-struct Ramp;
-impl HybridSystem<2, 1> for Ramp {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 2],
-        m: u32,
-        dx: &mut [f64; 2],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = if m & 1 != 0 { 1.0 } else { 2.0 };
-        dx[1] = x[0];
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 2], g: &mut [f64; 1]) {
-        g[0] = 1.0 - x[0];
-    }
+fn ramp() -> impl HybridSystem<2, 1> {
+    system(
+        |_, x, m, dx| {
+            *dx = [if m & 1 != 0 { 1.0 } else { 2.0 }, x[0]];
+            Ok(())
+        },
+        |_, x, g| g[0] = 1.0 - x[0],
+    )
 }
 
 /// Time switch at t = 1 (g = 1 - t): x' = 1 before, -1 after.
-struct TimeSwitch;
-impl HybridSystem<1, 1> for TimeSwitch {
-    fn derivative(
-        &self,
-        _t: f64,
-        _x: &[f64; 1],
-        m: u32,
-        dx: &mut [f64; 1],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = if m & 1 != 0 { 1.0 } else { -1.0 };
-        Ok(())
-    }
-    fn switching(&self, t: f64, _x: &[f64; 1], g: &mut [f64; 1]) {
-        g[0] = 1.0 - t;
-    }
+fn time_switch() -> impl HybridSystem<1, 1> {
+    system(
+        |_, _, m, dx| {
+            dx[0] = if m & 1 != 0 { 1.0 } else { -1.0 };
+            Ok(())
+        },
+        |t, _, g| g[0] = 1.0 - t,
+    )
 }
 
 /// x' = 4 t^3 (x = t^4, exactly representable by the 4th-order dense output); g = 0.5 - x.
-struct Quartic;
-impl HybridSystem<1, 1> for Quartic {
-    fn derivative(
-        &self,
-        t: f64,
-        _x: &[f64; 1],
-        _m: u32,
-        dx: &mut [f64; 1],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = 4.0 * t * t * t;
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 1], g: &mut [f64; 1]) {
-        g[0] = 0.5 - x[0];
-    }
+fn quartic() -> impl HybridSystem<1, 1> {
+    system(
+        |t, _, _, dx| {
+            dx[0] = 4.0 * t * t * t;
+            Ok(())
+        },
+        |_, x, g| g[0] = 0.5 - x[0],
+    )
 }
 
 /// x' = -1/x, defined for x > 0 only; from x(0) = 1 it reaches 0 at t = 1/2.
-struct Singular;
-impl HybridSystem<1, 0> for Singular {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 1],
-        _m: u32,
-        dx: &mut [f64; 1],
-    ) -> Result<(), OutOfDomain> {
-        if x[0] <= 0.0 {
-            return Err(OutOfDomain);
-        }
-        dx[0] = -1.0 / x[0];
-        Ok(())
-    }
-    fn switching(&self, _t: f64, _x: &[f64; 1], _g: &mut [f64; 0]) {}
+fn singular() -> impl HybridSystem<1, 0> {
+    system(
+        |_, x, _, dx| {
+            if x[0] <= 0.0 {
+                return Err(OutOfDomain);
+            }
+            dx[0] = -1.0 / x[0];
+            Ok(())
+        },
+        |_, _, _| {},
+    )
 }
 
 /// x' = 1, but the right-hand side is NaN beyond x = 1.5.
-struct NanBeyond;
-impl HybridSystem<1, 0> for NanBeyond {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 1],
-        _m: u32,
-        dx: &mut [f64; 1],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = if x[0] > 1.5 { f64::NAN } else { 1.0 };
-        Ok(())
-    }
-    fn switching(&self, _t: f64, _x: &[f64; 1], _g: &mut [f64; 0]) {}
+fn nan_beyond() -> impl HybridSystem<1, 0> {
+    smooth(|_, x, dx| dx[0] = if x[0] > 1.5 { f64::NAN } else { 1.0 })
 }
 
 /// Sliding mode: x' = 1 below 1, -1 above: chatters on x = 1.
-struct Chatter;
-impl HybridSystem<1, 1> for Chatter {
-    fn derivative(
-        &self,
-        _t: f64,
-        _x: &[f64; 1],
-        m: u32,
-        dx: &mut [f64; 1],
-    ) -> Result<(), OutOfDomain> {
-        dx[0] = if m & 1 != 0 { 1.0 } else { -1.0 };
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 1], g: &mut [f64; 1]) {
-        g[0] = 1.0 - x[0];
-    }
+fn chatter() -> impl HybridSystem<1, 1> {
+    system(
+        |_, _, m, dx| {
+            dx[0] = if m & 1 != 0 { 1.0 } else { -1.0 };
+            Ok(())
+        },
+        |_, x, g| g[0] = 1.0 - x[0],
+    )
 }
 
 /// A mass on a unilateral spring, under gravity: state (y, v); contact (bit set) while the
-/// spring is compressed, -y > 0.
-struct Spring {
-    calls: Cell<u32>,
-}
-impl HybridSystem<2, 1> for Spring {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 2],
-        m: u32,
-        dx: &mut [f64; 2],
-    ) -> Result<(), OutOfDomain> {
-        self.calls.set(self.calls.get() + 1);
-        dx[0] = x[1];
-        dx[1] = -GRAV + if m & 1 != 0 { -1e5 * x[0] } else { 0.0 };
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 2], g: &mut [f64; 1]) {
-        g[0] = -x[0];
-    }
+/// spring is compressed, -y > 0. Counts its derivative evaluations in `calls`.
+fn spring(calls: &Cell<u32>) -> impl HybridSystem<2, 1> + '_ {
+    system(
+        move |_, x, m, dx| {
+            calls.set(calls.get() + 1);
+            *dx = [x[1], -GRAV + if m & 1 != 0 { -1e5 * x[0] } else { 0.0 }];
+            Ok(())
+        },
+        |_, x, g| g[0] = -x[0],
+    )
 }
 
 // ---------------------------------------------------------------------------------------
@@ -245,7 +205,14 @@ impl HybridSystem<2, 1> for Spring {
 fn oscillator_error(rtol: f64) -> (f64, Statistics) {
     let mut integ = Integrator::new();
     let tol = tolerances(rtol, rtol, f64::INFINITY);
-    let (r, _, x, _, _) = integrate(&mut integ, &Oscillator, &tol, (0.0, [1.0, 0.0], 0), 10.0, 1);
+    let (r, _, x, _, _) = integrate(
+        &mut integ,
+        &oscillator(),
+        &tol,
+        (0.0, [1.0, 0.0], 0),
+        10.0,
+        1,
+    );
     r.unwrap();
     let err = (x[0] - 10f64.cos()).abs().max((x[1] + 10f64.sin()).abs());
     (err, integ.statistics())
@@ -275,16 +242,21 @@ fn harmonic_oscillator_accuracy_and_convergence() {
     assert!(s6.evaluations <= 6 * (s6.steps + s6.rejected) + 4);
 }
 
-#[test]
-fn splitting_into_intervals_does_not_matter() {
+/// Van der Pol from (2, 0) at tolerance 1e-8 over [0, t1] in `chunks` calls: the end state.
+fn van_der_pol_run(integ: &mut Integrator<2, 0>, t1: f64, chunks: usize) -> [f64; 2] {
     let tol = tolerances(1e-8, 1e-8, f64::INFINITY);
     let start = (0.0, [2.0, 0.0], 0);
+    let (r, _, x, _, _) = integrate(integ, &van_der_pol(), &tol, start, t1, chunks);
+    r.unwrap();
+    x
+}
+
+#[test]
+fn splitting_into_intervals_does_not_matter() {
     let mut one = Integrator::new();
-    let (r1, _, x1, _, _) = integrate(&mut one, &VanDerPol, &tol, start, 1.0, 1);
+    let x1 = van_der_pol_run(&mut one, 1.0, 1);
     let mut many = Integrator::new();
-    let (r2, _, x2, _, _) = integrate(&mut many, &VanDerPol, &tol, start, 1.0, 1000);
-    r1.unwrap();
-    r2.unwrap();
+    let x2 = van_der_pol_run(&mut many, 1.0, 1000);
     let diff = (x1[0] - x2[0]).abs().max((x1[1] - x2[1]).abs());
     assert!(diff < 1e-7, "one call vs 1000 calls differ by {diff:e}");
     // The clipped last steps must not have shrunk the proposal to the output interval.
@@ -300,7 +272,7 @@ fn splitting_into_intervals_does_not_matter() {
 #[test]
 fn bouncing_ball_events_match_closed_form() {
     let (k, h0) = (1e4, 1.0);
-    let sys = Ball { k, c: 0.0 };
+    let sys = ball(k, 0.0);
     let omega = k.sqrt();
     let t1 = (2.0 * h0 / GRAV).sqrt();
     let v_in = -GRAV * t1;
@@ -349,11 +321,11 @@ fn bouncing_ball_events_match_closed_form() {
 fn discontinuous_rhs_is_handled_exactly() {
     let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
     let x0 = [0.0, 0.0];
-    let m0 = Integrator::<2, 1>::restart_modes(&Ramp, 0.0, &x0);
+    let m0 = Integrator::<2, 1>::restart_modes(&ramp(), 0.0, &x0);
     assert_eq!(m0, 1);
     for chunks in [1, 7, 100] {
         let mut integ = Integrator::new();
-        let (r, _, x, m, events) = integrate(&mut integ, &Ramp, &tol, (0.0, x0, m0), 2.0, chunks);
+        let (r, _, x, m, events) = integrate(&mut integ, &ramp(), &tol, (0.0, x0, m0), 2.0, chunks);
         r.unwrap();
         assert_eq!(events.len(), 1, "{events:?}");
         assert_eq!(events[0].index, 0);
@@ -368,17 +340,15 @@ fn discontinuous_rhs_is_handled_exactly() {
     }
 }
 
+/// A switching surface crossed exactly at the end of a call: the event is reported in that call
+/// with the modes already updated, and the next call starts past it with no second event.
 #[test]
 fn event_exactly_at_t_end() {
     let tol = tolerances(1e-8, 1e-8, f64::INFINITY);
     let mut integ = Integrator::<1, 1>::new();
-    let (mut t, mut x, mut m) = (0.0, [0.0], 1);
-    let mut events = Vec::new();
-    integ
-        .advance(&TimeSwitch, &tol, &mut t, &mut x, &mut m, 1.0, &mut |e| {
-            events.push(e)
-        })
-        .unwrap();
+    let sys = time_switch();
+    let (r, t, x, m, events) = integrate(&mut integ, &sys, &tol, (0.0, [0.0], 1), 1.0, 1);
+    r.unwrap();
     assert_eq!(t, 1.0);
     assert_eq!(
         events,
@@ -390,12 +360,9 @@ fn event_exactly_at_t_end() {
     );
     assert_eq!(m, 0, "modes must already be updated at t_end");
     assert!((x[0] - 1.0).abs() < 1e-14);
-    integ
-        .advance(&TimeSwitch, &tol, &mut t, &mut x, &mut m, 2.0, &mut |e| {
-            events.push(e)
-        })
-        .unwrap();
-    assert_eq!(events.len(), 1, "no second event: {events:?}");
+    let (r, _, x, _, events) = integrate(&mut integ, &sys, &tol, (t, x, m), 2.0, 1);
+    r.unwrap();
+    assert!(events.is_empty(), "no second event: {events:?}");
     assert!(x[0].abs() < 1e-14, "{x:?}");
 }
 
@@ -405,7 +372,7 @@ fn dense_output_is_exact_for_quartics() {
     // continuous extension puts it at 0.5^(1/4) to rounding accuracy.
     let tol = tolerances(1e-3, 1e-3, f64::INFINITY);
     let mut integ = Integrator::<1, 1>::new();
-    let (r, _, x, m, events) = integrate(&mut integ, &Quartic, &tol, (0.0, [0.0], 1), 1.0, 1);
+    let (r, _, x, m, events) = integrate(&mut integ, &quartic(), &tol, (0.0, [0.0], 1), 1.0, 1);
     r.unwrap();
     assert_eq!(events.len(), 1);
     let root = 0.5f64.powf(0.25);
@@ -421,14 +388,13 @@ fn dense_output_is_exact_for_quartics() {
 
 #[test]
 fn restart_modes_resolves_zero_by_direction() {
-    let sys = Spring {
-        calls: Cell::new(0),
-    };
+    let calls = Cell::new(0);
+    let sys = spring(&calls);
     type I = Integrator<2, 1>;
     // Clear signs need no derivative.
     assert_eq!(I::restart_modes(&sys, 0.0, &[-0.01, 0.0]), 1);
     assert_eq!(I::restart_modes(&sys, 0.0, &[0.01, 0.0]), 0);
-    assert_eq!(sys.calls.get(), 0);
+    assert_eq!(calls.get(), 0);
     // Touching while approaching: contact. Touching while lifting off: no contact.
     assert_eq!(I::restart_modes(&sys, 0.0, &[0.0, -3.05]), 1);
     assert_eq!(I::restart_modes(&sys, 0.0, &[0.0, 3.05]), 0);
@@ -442,9 +408,8 @@ fn restart_modes_resolves_zero_by_direction() {
 #[test]
 fn impact_at_start_integrates_in_contact() {
     // Deflection 0 and growing at t = 0: must start in contact and compress immediately.
-    let sys = Spring {
-        calls: Cell::new(0),
-    };
+    let calls = Cell::new(0);
+    let sys = spring(&calls);
     let x0 = [0.0, -3.05];
     let m0 = Integrator::<2, 1>::restart_modes(&sys, 0.0, &x0);
     assert_eq!(m0, 1);
@@ -457,14 +422,14 @@ fn impact_at_start_integrates_in_contact() {
     assert!(x[0] < 0.0 && x[1] > -3.05, "{x:?}");
 }
 
+/// A right-hand side that leaves its domain (x' = -1/x at x = 0) stops the call at the last
+/// accepted point, near the singularity, with a consistent state.
 #[test]
 fn out_of_domain_stops_at_last_good_point() {
     let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
     let mut integ = Integrator::<1, 0>::new();
-    let (mut t, mut x, mut m) = (0.0, [1.0], 0);
-    let r = integ.advance(&Singular, &tol, &mut t, &mut x, &mut m, 1.0, &mut |_| {
-        panic!("no events")
-    });
+    let (r, t, x, _, events) = integrate(&mut integ, &singular(), &tol, (0.0, [1.0], 0), 1.0, 1);
+    assert!(events.is_empty(), "{events:?}");
     match r {
         Err(SolverError::OutOfDomain { time }) | Err(SolverError::StepSizeTooSmall { time }) => {
             assert_eq!(time, t)
@@ -477,40 +442,43 @@ fn out_of_domain_stops_at_last_good_point() {
         (t - 0.5).abs() < 1e-5 && x[0] < 1e-3,
         "stopped at {t}, x = {x:?}"
     );
+    // Each trial that left the domain was rejected and retried shorter, and counted.
+    let stats = integ.statistics();
     assert!(
-        integ.statistics().steps < 10_000,
-        "{:?}",
-        integ.statistics()
+        stats.steps < 10_000 && stats.rejected > 0 && stats.rejected < 10_000,
+        "{stats:?}"
     );
 }
 
+/// A NaN derivative is reported as NonFinite at the last finite point, and a NaN start is
+/// refused at once.
 #[test]
 fn non_finite_derivative_is_reported() {
     let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
     let mut integ = Integrator::<1, 0>::new();
-    let (mut t, mut x, mut m) = (0.0, [0.0], 0);
-    let r = integ.advance(&NanBeyond, &tol, &mut t, &mut x, &mut m, 3.0, &mut |_| {});
+    let sys = nan_beyond();
+    let (r, t, x, _, _) = integrate(&mut integ, &sys, &tol, (0.0, [0.0], 0), 3.0, 1);
     assert!(matches!(r, Err(SolverError::NonFinite { .. })), "{r:?}");
     assert!(
         x[0].is_finite() && x[0] <= 1.5 && t <= 1.5 + 1e-12,
         "{t} {x:?}"
     );
     // A non-finite start point is refused immediately.
-    let (mut t, mut x) = (0.0, [f64::NAN]);
-    let r = integ.advance(&NanBeyond, &tol, &mut t, &mut x, &mut m, 1.0, &mut |_| {});
+    let (r, ..) = integrate(&mut integ, &sys, &tol, (0.0, [f64::NAN], 0), 1.0, 1);
     assert!(
         matches!(r, Err(SolverError::NonFinite { time }) if time == 0.0),
         "{r:?}"
     );
 }
 
+/// A sliding mode stops the call with TooManyEvents on the surface, after about
+/// MAX_EVENTS_PER_CALL events.
 #[test]
 fn chattering_reports_too_many_events() {
     let tol = tolerances(1e-6, 1e-9, f64::INFINITY);
     let mut integ = Integrator::<1, 1>::new();
-    let (mut t, mut x, mut m) = (0.0, [0.0], 1);
-    let mut n = 0usize;
-    let r = integ.advance(&Chatter, &tol, &mut t, &mut x, &mut m, 2.0, &mut |_| n += 1);
+    let (r, t, x, _, events) = integrate(&mut integ, &chatter(), &tol, (0.0, [0.0], 1), 2.0, 1);
+    let n = events.len();
     assert!(matches!(r, Err(SolverError::TooManyEvents { .. })), "{r:?}");
     // Some located crossings resolve (g == 0, direction) back to the same modes and report
     // nothing, but every one counts towards the limit.
@@ -526,7 +494,7 @@ fn chattering_reports_too_many_events() {
 
 #[test]
 fn deterministic_and_restartable_from_proposed_step() {
-    let sys = Ball { k: 1e5, c: 20.0 };
+    let sys = ball(1e5, 20.0);
     let tol = tolerances(1e-7, 1e-9, 0.01);
     let start = (0.0, [0.3, 0.0], 1);
     let run = || {
@@ -583,36 +551,29 @@ fn deterministic_and_restartable_from_proposed_step() {
 // Benchmark: `cargo test --release -p hybrid-ode bench -- --ignored --nocapture`
 
 /// Five unit masses in a damped spring chain (10 states), stiffest eigenvalue ~ 2000 1/s.
-struct Chain;
-impl HybridSystem<10, 1> for Chain {
-    fn derivative(
-        &self,
-        _t: f64,
-        x: &[f64; 10],
-        _m: u32,
-        dx: &mut [f64; 10],
-    ) -> Result<(), OutOfDomain> {
-        let (k, c) = (1e6, 50.0);
-        for j in 0..5 {
-            let (p, v) = (x[2 * j], x[2 * j + 1]);
-            let (pl, vl) = if j == 0 {
-                (0.0, 0.0)
-            } else {
-                (x[2 * j - 2], x[2 * j - 1])
-            };
-            let (pr, vr) = if j == 4 {
-                (p, v)
-            } else {
-                (x[2 * j + 2], x[2 * j + 3])
-            };
-            dx[2 * j] = v;
-            dx[2 * j + 1] = k * (pl - 2.0 * p + pr) + c * (vl - 2.0 * v + vr);
-        }
-        Ok(())
-    }
-    fn switching(&self, _t: f64, x: &[f64; 10], g: &mut [f64; 1]) {
-        g[0] = x[8] + 10.0;
-    }
+fn chain() -> impl HybridSystem<10, 1> {
+    system(
+        |_, x, _, dx| {
+            let (k, c) = (1e6, 50.0);
+            for j in 0..5 {
+                let (p, v) = (x[2 * j], x[2 * j + 1]);
+                let (pl, vl) = if j == 0 {
+                    (0.0, 0.0)
+                } else {
+                    (x[2 * j - 2], x[2 * j - 1])
+                };
+                let (pr, vr) = if j == 4 {
+                    (p, v)
+                } else {
+                    (x[2 * j + 2], x[2 * j + 3])
+                };
+                dx[2 * j] = v;
+                dx[2 * j + 1] = k * (pl - 2.0 * p + pr) + c * (vl - 2.0 * v + vr);
+            }
+            Ok(())
+        },
+        |_, x, g| g[0] = x[8] + 10.0,
+    )
 }
 
 #[test]
@@ -629,7 +590,7 @@ fn bench_chain_cost_per_step() {
     for _ in 0..reps {
         let start = std::time::Instant::now();
         let mut integ = Integrator::<10, 1>::new();
-        let (r, _, x, _, _) = integrate(&mut integ, &Chain, &tol, (0.0, x0, 1), 1.0, 1000);
+        let (r, _, x, _, _) = integrate(&mut integ, &chain(), &tol, (0.0, x0, 1), 1.0, 1000);
         best = best.min(start.elapsed().as_secs_f64());
         r.unwrap();
         checksum += x[0];
@@ -651,27 +612,16 @@ fn bench_chain_cost_per_step() {
 /// A damped oscillator pushed by a step input `u` held over each call, with a stop at
 /// x = -0.5 (mode bit 0 while x < -0.5) and a time switch at t = 2.5 exactly on an
 /// interval end (bit 1 while t < 2.5).
-struct Forced {
-    u: f64,
-}
-impl HybridSystem<2, 2> for Forced {
-    fn derivative(
-        &self,
-        t: f64,
-        x: &[f64; 2],
-        m: u32,
-        dx: &mut [f64; 2],
-    ) -> Result<(), OutOfDomain> {
-        let stop = if m & 1 != 0 { -1e3 * (x[0] + 0.5) } else { 0.0 };
-        let late = if m & 2 != 0 { 0.0 } else { 0.3 * t.sin() };
-        dx[0] = x[1];
-        dx[1] = self.u - 4.0 * x[0] - 0.2 * x[1] + stop + late;
-        Ok(())
-    }
-    fn switching(&self, t: f64, x: &[f64; 2], g: &mut [f64; 2]) {
-        g[0] = -0.5 - x[0];
-        g[1] = 2.5 - t;
-    }
+fn forced(u: f64) -> impl HybridSystem<2, 2> {
+    system(
+        move |t, x, m, dx| {
+            let stop = if m & 1 != 0 { -1e3 * (x[0] + 0.5) } else { 0.0 };
+            let late = if m & 2 != 0 { 0.0 } else { 0.3 * t.sin() };
+            *dx = [x[1], u - 4.0 * x[0] - 0.2 * x[1] + stop + late];
+            Ok(())
+        },
+        |t, x, g| *g = [-0.5 - x[0], 2.5 - t],
+    )
 }
 
 /// Runs 0..6 in steps of 0.25 with `u` changing every 1.0, invalidating the integrator's
@@ -683,13 +633,12 @@ fn forced_run(reuse: bool) -> (Vec<[u64; 2]>, Statistics) {
     let mut out = Vec::new();
     let mut u = f64::NAN;
     for k in 0..24 {
-        let sys = Forced {
-            u: (k / 4) as f64 * 0.7 - 1.0,
-        };
-        if !reuse || sys.u != u {
+        let u_k = (k / 4) as f64 * 0.7 - 1.0;
+        if !reuse || u_k != u {
             integ.invalidate();
         }
-        u = sys.u;
+        u = u_k;
+        let sys = forced(u);
         let mut m = Integrator::<2, 2>::restart_modes(&sys, t, &x);
         let t_end = 0.25 * (k + 1) as f64;
         integ
@@ -712,7 +661,7 @@ fn reusing_the_fsal_derivative_changes_no_bit() {
     assert_eq!(s_plain.evaluations - s_reused.evaluations, 24 - 7);
     // A copy of the integrator carries the cache with it; a fresh one with the proposed
     // step alone (a restored state) recomputes and continues identically.
-    let sys = Forced { u: 0.4 };
+    let sys = forced(0.4);
     let tol = tolerances(1e-9, 1e-9, f64::INFINITY);
     let mut a = Integrator::<2, 2>::new();
     let (mut t, mut x, mut m) = (0.0, [0.2, 0.0], 0);
@@ -742,14 +691,14 @@ fn a_stale_derivative_is_not_reused_after_invalidate() {
     let run = |invalidate: bool| {
         let mut integ = Integrator::<2, 2>::new();
         let (mut t, mut x, mut m) = (0.0, [0.2, 0.0], 0);
-        let first = Forced { u: 0.4 };
+        let first = forced(0.4);
         integ
             .advance(&first, &tol, &mut t, &mut x, &mut m, 0.5, &mut |_| {})
             .unwrap();
         if invalidate {
             integ.invalidate();
         }
-        let second = Forced { u: -0.4 };
+        let second = forced(-0.4);
         integ
             .advance(&second, &tol, &mut t, &mut x, &mut m, 1.0, &mut |_| {})
             .unwrap();
@@ -758,21 +707,13 @@ fn a_stale_derivative_is_not_reused_after_invalidate() {
     let mut fresh = Integrator::<2, 2>::new();
     let (mut t, mut x, mut m) = (0.0, [0.2, 0.0], 0);
     fresh
-        .advance(
-            &Forced { u: 0.4 },
-            &tol,
-            &mut t,
-            &mut x,
-            &mut m,
-            0.5,
-            &mut |_| {},
-        )
+        .advance(&forced(0.4), &tol, &mut t, &mut x, &mut m, 0.5, &mut |_| {})
         .unwrap();
     let mut restarted = Integrator::<2, 2>::new();
     restarted.set_proposed_step(fresh.proposed_step());
     restarted
         .advance(
-            &Forced { u: -0.4 },
+            &forced(-0.4),
             &tol,
             &mut t,
             &mut x,
@@ -787,7 +728,7 @@ fn a_stale_derivative_is_not_reused_after_invalidate() {
 
 #[test]
 fn work_limit_stops_at_the_last_accepted_point() {
-    let sys = Ball { k: 1e5, c: 20.0 };
+    let sys = ball(1e5, 20.0);
     let mut tol = tolerances(1e-7, 1e-9, f64::INFINITY);
     let start = (0.0, [0.3, 0.0], 1);
     // Unlimited reference, in steps.
@@ -836,11 +777,7 @@ fn a_sliver_step_cut_to_the_interval_end_keeps_the_proposal() {
 /// automatically": it reads back as 0, and the run equals a fresh integrator's bit for bit.
 #[test]
 fn an_invalid_restored_step_means_automatic() {
-    let tol = tolerances(1e-8, 1e-8, f64::INFINITY);
-    let start = (0.0, [2.0, 0.0], 0);
-    let mut fresh = Integrator::new();
-    let (r0, _, x0, _, _) = integrate(&mut fresh, &VanDerPol, &tol, start, 0.5, 5);
-    r0.unwrap();
+    let x0 = van_der_pol_run(&mut Integrator::new(), 0.5, 5);
     for bad in [-1e-3, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 0.0] {
         let mut integ = Integrator::new();
         integ.set_proposed_step(bad);
@@ -849,12 +786,476 @@ fn an_invalid_restored_step_means_automatic() {
             0.0,
             "set_proposed_step({bad}) reads back"
         );
-        let (r, _, x, _, _) = integrate(&mut integ, &VanDerPol, &tol, start, 0.5, 5);
-        r.unwrap();
+        let x = van_der_pol_run(&mut integ, 0.5, 5);
         assert_eq!(
             x.map(f64::to_bits),
             x0.map(f64::to_bits),
             "after set_proposed_step({bad})"
         );
     }
+}
+
+// ---------------------------------------------------------------------------------------
+// The observer, the first step, and root finding where the secant is useless
+
+/// What an observer saw: the events, and each accepted point as (time, x, modes, g).
+struct Seen<const N: usize, const M: usize> {
+    events: Vec<Event>,
+    points: Vec<(f64, [f64; N], u32, [f64; M])>,
+}
+
+impl<const N: usize, const M: usize> Seen<N, M> {
+    fn new() -> Self {
+        Seen {
+            events: Vec::new(),
+            points: Vec::new(),
+        }
+    }
+}
+
+impl<const N: usize, const M: usize> Observer<N, M> for Seen<N, M> {
+    fn event(&mut self, e: Event) {
+        self.events.push(e);
+    }
+    fn accepted(&mut self, p: Accepted<'_, N, M>) {
+        self.points.push((p.time, *p.x, p.modes, *p.g));
+    }
+}
+
+#[test]
+fn the_observer_sees_each_accepted_step_once_and_changes_nothing() {
+    let sys = ball(1e4, 20.0);
+    let tol = tolerances(1e-8, 1e-10, f64::INFINITY);
+    let (mut t, mut x, mut m) = (0.0, [1.0, 0.0], 1);
+    let mut integ = Integrator::new();
+    let mut seen = Seen::new();
+    integ
+        .advance(&sys, &tol, &mut t, &mut x, &mut m, 2.0, &mut seen)
+        .unwrap();
+    // The same run with an events-only observer: the same bits.
+    let mut plain = Integrator::new();
+    let (r, _, x_plain, m_plain, events) =
+        integrate(&mut plain, &sys, &tol, (0.0, [1.0, 0.0], 1), 2.0, 1);
+    r.unwrap();
+    assert_eq!(x.map(f64::to_bits), x_plain.map(f64::to_bits));
+    assert_eq!((m, &seen.events), (m_plain, &events));
+    assert_eq!(integ.statistics(), plain.statistics());
+    assert!(events.len() >= 2, "{events:?}");
+
+    // One point per accepted step, in time order, ending where the call ends.
+    let steps = integ.statistics().steps as usize;
+    assert_eq!(
+        seen.points.len(),
+        steps,
+        "{} points, {steps} steps",
+        seen.points.len()
+    );
+    assert!(seen.points.windows(2).all(|w| w[0].0 < w[1].0));
+    let last = seen.points.last().unwrap();
+    assert_eq!(
+        (last.0, last.1.map(f64::to_bits)),
+        (2.0, x.map(f64::to_bits))
+    );
+    // Each point carries the switching functions there and the modes held on the way there:
+    // an event's point still has the old mode, the point after it the new one.
+    let mut modes = 1;
+    for &(time, x, held, g) in &seen.points {
+        let mut g_here = [0.0];
+        sys.switching(time, &x, &mut g_here);
+        assert_eq!(
+            g.map(f64::to_bits),
+            g_here.map(f64::to_bits),
+            "g at t = {time}"
+        );
+        assert_eq!(held, modes, "modes held before t = {time}");
+        if let Some(e) = seen.events.iter().find(|e| e.time == time) {
+            modes = e.rising as u32;
+        }
+    }
+    assert_eq!(modes, m);
+}
+
+/// One call over [0, t1] of a one-state system from x0 and the proposal h0 (0: automatic),
+/// watched: what the observer saw, and the integrator after it.
+fn observed<S: HybridSystem<1, M>, const M: usize>(
+    sys: &S,
+    tol: &Tolerances<1>,
+    x0: f64,
+    h0: f64,
+    t1: f64,
+) -> (Seen<1, M>, Integrator<1, M>) {
+    let (mut t, mut x) = (0.0, [x0]);
+    let mut m = Integrator::<1, M>::restart_modes(sys, t, &x);
+    let mut integ = Integrator::new();
+    integ.set_proposed_step(h0);
+    let mut seen = Seen::new();
+    integ
+        .advance(sys, tol, &mut t, &mut x, &mut m, t1, &mut seen)
+        .unwrap();
+    (seen, integ)
+}
+
+/// The first accepted step of x' = -λ x + c from x0 with tolerances (relative, absolute).
+fn first_step_of(lambda: f64, c: f64, x0: f64, (rtol, atol): (f64, f64)) -> f64 {
+    let sys = smooth(move |_, x: &[f64; 1], dx| dx[0] = -lambda * x[0] + c);
+    let tol = tolerances(rtol, atol, f64::INFINITY);
+    observed(&sys, &tol, x0, 0.0, 1.0).0.points[0].0
+}
+
+/// The first accepted step of x' = -λ x from x = 1 (tolerances 1e-6).
+fn first_step(lambda: f64) -> f64 {
+    first_step_of(lambda, 0.0, 1.0, (1e-6, 1e-6))
+}
+
+/// The first step is set by the local error its second derivative implies (Hairer's estimate,
+/// h ∝ (tol / ‖x''‖)^(1/5)): for x' = -λ x, ‖x''‖ = λ² |x|, so 4 times the rate gives a first
+/// step 16^(1/5) = 1.74 times shorter (the first derivative alone would give 4^(1/5) = 1.32).
+#[test]
+fn the_first_step_follows_the_second_derivative() {
+    assert_first_steps_ratio(10.0, 40.0, 16f64.powf(0.2));
+}
+
+/// first_step(slow) / first_step(fast) is `expected` to 1e-3.
+fn assert_first_steps_ratio(slow: f64, fast: f64, expected: f64) {
+    let ratio = first_step(slow) / first_step(fast);
+    assert!(
+        (ratio - expected).abs() < 1e-3 * expected,
+        "first steps at λ = {slow} and {fast}: ratio {ratio}, expected {expected}"
+    );
+}
+
+/// g(t) = t − t_r, but 1e-290 times flatter past its root: the secant through the bracket
+/// always lands next to its right end, so only the bisection safeguard makes progress.
+#[test]
+fn a_root_where_the_secant_stalls_is_found_by_bisection() {
+    // At t = 1 and at t = 1e-3: the root is found to the root finder's width, 1e-14 of the
+    // step (the step across the root is at most 1.5 times the root time here).
+    for root in [1.0, 1e-3] {
+        let sys = system(
+            |_, _, _, dx: &mut [f64; 1]| {
+                dx[0] = 1.0;
+                Ok(())
+            },
+            move |t, _, g: &mut [f64; 1]| {
+                g[0] = if t <= root {
+                    t - root
+                } else {
+                    (t - root) * 1e-290
+                }
+            },
+        );
+        let tol = tolerances(1e-6, 1e-6, 1.5 * root);
+        let mut integ = Integrator::<1, 1>::new();
+        let start = (0.0, [0.0], 0);
+        let (r, _, _, m, events) = integrate(&mut integ, &sys, &tol, start, 1.5 * root, 1);
+        r.unwrap();
+        assert_eq!(m, 1);
+        assert_eq!(events.len(), 1, "{events:?}");
+        assert!(
+            (events[0].time - root).abs() < 2e-14 * root,
+            "event at {} s, root at {root} s",
+            events[0].time
+        );
+    }
+}
+
+/// x' = t^4 with a purely absolute tolerance: the error estimate of a step of size h is K h^5
+/// wherever it starts (both formulas of the pair integrate cubics exactly), so the
+/// I-controller's law h_next = 0.9 h err^(-1/5) has one fixed point, h* = 0.9 K^(-1/5).
+fn quartic_rate() -> impl HybridSystem<1, 0> {
+    smooth(|t, _, dx| dx[0] = t * t * t * t)
+}
+
+/// The accepted step sizes of a run of [`quartic_rate`] over [0, t1] from the proposal `h0`
+/// (0: automatic), and its statistics.
+fn quartic_steps(h0: f64, t1: f64) -> (Vec<f64>, Statistics) {
+    let (seen, integ) = observed(&quartic_rate(), &Tolerances::new(0.0, [1e-9]), 0.0, h0, t1);
+    let mut t_prev = 0.0;
+    let steps = seen
+        .points
+        .iter()
+        .map(|p| {
+            let h = p.0 - t_prev;
+            t_prev = p.0;
+            h
+        })
+        .collect();
+    (steps, integ.statistics())
+}
+
+/// On a problem whose error estimate is K h^5, the steps grow (tenfold at most) to the
+/// controller's fixed point h* and stay there: the step whose error is 0.9^5 of the tolerance.
+#[test]
+fn the_step_settles_where_the_error_is_a_fixed_fraction_of_the_tolerance() {
+    let (steps, stats) = quartic_steps(0.0, 2.0);
+    assert_eq!(stats.rejected, 0, "{stats:?}");
+    let full = &steps[..steps.len() - 1]; // the last one ends the interval
+    let h_star = full[full.len() - 1];
+    let settled: Vec<f64> = full
+        .iter()
+        .copied()
+        .skip_while(|&h| h < 0.99 * h_star)
+        .collect();
+    assert!(settled.len() >= 10, "{steps:?}");
+    for h in &settled {
+        assert!(
+            // Constant to the rounding of the error estimate (its sum cancels to 1e-9 here).
+            (h / h_star - 1.0).abs() < 1e-7,
+            "steps {settled:?} are not constant"
+        );
+    }
+    // Before, each step grows tenfold at most.
+    assert!(
+        full.windows(2).all(|w| w[1] <= 10.0 * w[0] * (1.0 + 1e-12)),
+        "{steps:?}"
+    );
+}
+
+/// A rejected step is retried at the size its error estimate asks for: err^(1/5) / 0.9 times
+/// shorter, at most 5 times. From a proposal 20 h* (error 0.59 · 20^5 = 1.9e6) it is retried at
+/// 4 h* (the largest reduction), and from there (error 604) at exactly h*.
+#[test]
+fn a_rejected_step_is_retried_at_the_size_its_error_asks_for() {
+    let (steps, _) = quartic_steps(0.0, 2.0);
+    let h_star = steps[steps.len() - 2];
+    let (steps, stats) = quartic_steps(20.0 * h_star, 2.0);
+    assert_eq!(stats.rejected, 2, "{stats:?}");
+    assert!(
+        (steps[0] / h_star - 1.0).abs() < 1e-7,
+        "first accepted step {} vs h* = {h_star}",
+        steps[0]
+    );
+}
+
+/// The first step is a fifth root of the tolerance: 1e5 times tighter, 10 times shorter.
+#[test]
+fn the_first_step_scales_with_the_fifth_root_of_the_tolerance() {
+    let ratio =
+        first_step_of(10.0, 0.0, 1.0, (1e-6, 1e-6)) / first_step_of(10.0, 0.0, 1.0, (1e-11, 1e-11));
+    assert!(
+        (ratio - 10.0).abs() < 1e-3 * 10.0,
+        "ratio {ratio}, expected 10"
+    );
+}
+
+/// Under a relative tolerance the first step does not depend on the scale of the state.
+#[test]
+fn the_first_step_of_a_relative_tolerance_problem_is_scale_free() {
+    let tol = (1e-6, 1e-15);
+    let (small, large) = (
+        first_step_of(10.0, 0.0, 1e3, tol),
+        first_step_of(10.0, 0.0, 1e6, tol),
+    );
+    assert!(
+        (small / large - 1.0).abs() < 1e-6,
+        "first steps {small} and {large}"
+    );
+}
+
+/// Slower than its own time scale (λ < 1 s⁻¹), the first derivative bounds the first step:
+/// h ∝ (tol / ‖x'‖)^(1/5), so 4 times the rate gives a step 4^(1/5) = 1.32 times shorter.
+#[test]
+fn a_slow_start_takes_its_first_step_from_the_first_derivative() {
+    assert_first_steps_ratio(0.01, 0.04, 4f64.powf(0.2));
+}
+
+/// A start whose state is zero to the tolerance gives no scale: the cautious fixed first step
+/// of 1e-6 s, whatever the rate (x' = 1 from 0 and from 1e-12).
+#[test]
+fn a_start_at_zero_takes_the_fixed_first_step() {
+    for x0 in [0.0, 1e-12] {
+        let h = first_step_of(0.0, 1.0, x0, (1e-6, 1e-6));
+        assert!((h / 1e-6 - 1.0).abs() < 1e-9, "x0 = {x0}: first step {h}");
+    }
+}
+
+/// The proposal after a step of [`quartic_rate`] from `t0 = 0` over `t1` with the proposal `h0`.
+fn quartic_proposal_after(h0: f64, t1: f64) -> f64 {
+    let (_, integ) = observed(&quartic_rate(), &Tolerances::new(0.0, [1e-9]), 0.0, h0, t1);
+    assert_eq!(integ.statistics().steps, 1);
+    integ.proposed_step()
+}
+
+/// A step cut to end the interval, not much shorter than the proposal, whose error asks for a
+/// shorter step: the proposal becomes what its error asks for (h*, not the cut step's size).
+#[test]
+fn a_clipped_step_whose_error_asks_for_less_proposes_what_it_asks() {
+    let (steps, _) = quartic_steps(0.0, 2.0);
+    let h_star = steps[steps.len() - 2];
+    let p = 1.05 * h_star; // error 0.75 of the tolerance: accepted
+    let next = quartic_proposal_after(p, 0.8 * p);
+    assert!(
+        (next / h_star - 1.0).abs() < 1e-7,
+        "proposal {next}, h* = {h_star}"
+    );
+}
+
+/// A sliver cut to end the interval grows the proposal to at most ten times its own size (and
+/// never shrinks it): from 0.5 h* over 0.08 h*, the next proposal is 0.8 h*.
+#[test]
+fn a_clipped_sliver_grows_the_proposal_tenfold_at_most() {
+    let (steps, _) = quartic_steps(0.0, 2.0);
+    let h_star = steps[steps.len() - 2];
+    let next = quartic_proposal_after(0.5 * h_star, 0.08 * h_star);
+    assert!(
+        (next / (0.8 * h_star) - 1.0).abs() < 1e-9,
+        "proposal {next}, h* = {h_star}"
+    );
+}
+
+/// Faster than the tolerance can follow from the start (x' = -1000 x at 1e-6), the first step
+/// is bounded by the state's own time scale: 1 % of 1/λ, made 100 times more cautious.
+#[test]
+fn a_fast_start_takes_a_fraction_of_its_time_scale() {
+    let h = first_step(1000.0);
+    assert!(
+        (h / 1e-5 - 1.0).abs() < 1e-9,
+        "first step {h}, expected 1e-5"
+    );
+}
+
+/// A start at an equilibrium (x' = 1 - x from x = 1) gives neither a rate nor a curvature:
+/// Hairer's fixed 1e-6 s, made 100 times more cautious, 1e-8 s.
+#[test]
+fn a_start_at_an_equilibrium_takes_the_smallest_fixed_step() {
+    let h = first_step_of(1.0, 1.0, 1.0, (1e-6, 1e-6));
+    assert!(
+        (h / 1e-8 - 1.0).abs() < 1e-9,
+        "first step {h}, expected 1e-8"
+    );
+}
+
+/// Near the edge of its domain (x' = -1, defined for x > 0.995, from x = 1) the probe of the
+/// first-step estimate is shortened until it stays inside, so the first step stays cautious.
+#[test]
+fn a_start_near_a_domain_edge_shortens_its_probe() {
+    let sys = system(
+        |_, x: &[f64; 1], _, dx: &mut [f64; 1]| {
+            if x[0] <= 0.995 {
+                return Err(OutOfDomain);
+            }
+            dx[0] = -1.0;
+            Ok(())
+        },
+        |_, _, _: &mut [f64; 0]| {},
+    );
+    let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
+    let h = observed(&sys, &tol, 1.0, 0.0, 0.004).0.points[0].0;
+    assert!(
+        h < 1e-3,
+        "first step {h} of a 4 ms interval 5 ms from the edge"
+    );
+}
+
+/// An infinite end or start time is refused at once as NonFinite, before any evaluation.
+#[test]
+fn an_infinite_end_or_start_time_is_refused() {
+    let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
+    for (t0, t1) in [(0.0, f64::INFINITY), (f64::NEG_INFINITY, 0.0)] {
+        let mut integ = Integrator::<2, 0>::new();
+        let (r, t, _, _, _) =
+            integrate(&mut integ, &oscillator(), &tol, (t0, [1.0, 0.0], 0), t1, 1);
+        assert!(
+            matches!(r, Err(SolverError::NonFinite { time }) if time.to_bits() == t0.to_bits()),
+            "[{t0}, {t1}]: {r:?}"
+        );
+        assert_eq!(
+            (t.to_bits(), integ.statistics().evaluations),
+            (t0.to_bits(), 0)
+        );
+    }
+}
+
+/// `max_step` bounds every step; 0 or a negative value means no bound (the same run, bit for
+/// bit, as an infinite one).
+#[test]
+fn max_step_bounds_every_step_and_zero_means_none() {
+    let run = |max_step: f64| {
+        let tol = tolerances(1e-6, 1e-6, max_step);
+        let (seen, integ) = observed(&decay(), &tol, 1.0, 0.0, 2.0);
+        let times: Vec<f64> = seen.points.iter().map(|p| p.0).collect();
+        (times, integ.statistics())
+    };
+    let (times, stats) = run(0.01);
+    assert!(stats.steps >= 200, "{stats:?}");
+    let mut t_prev = 0.0;
+    for &t in &times {
+        assert!(
+            t - t_prev <= 0.01 * (1.0 + 1e-12),
+            "a step of {} > max_step 0.01",
+            t - t_prev
+        );
+        t_prev = t;
+    }
+    let (free, _) = run(f64::INFINITY);
+    assert!(
+        free.len() < times.len() / 4,
+        "{} steps unbounded",
+        free.len()
+    );
+    for none in [0.0, -1.0] {
+        let (t, _) = run(none);
+        assert_eq!(t, free, "max_step {none}");
+    }
+}
+
+/// x' = -x: an exponential decay (one state, no switching function).
+fn decay() -> impl HybridSystem<1, 0> {
+    smooth(|_, x, dx| dx[0] = -x[0])
+}
+
+/// A start at rest whose rate grows with time (x' = t from t = 0, x = 0): the probe of the
+/// first-step estimate, a step later in time, sees the curvature; the first step is 1e-6 s.
+#[test]
+fn a_start_at_rest_with_a_growing_rate_probes_later_in_time() {
+    let sys = smooth(|t, _: &[f64; 1], dx| dx[0] = t);
+    let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
+    let h = observed(&sys, &tol, 0.0, 0.0, 1.0).0.points[0].0;
+    assert!(
+        (h / 1e-6 - 1.0).abs() < 1e-9,
+        "first step {h}, expected 1e-6"
+    );
+}
+
+/// A huge but finite rate (x' = 1e300: its scaled norm overflows) still starts with a finite
+/// step and integrates: x(1) = 1 + 1e300.
+#[test]
+fn a_rate_whose_norm_overflows_still_starts() {
+    let sys = smooth(|_, _: &[f64; 1], dx| dx[0] = 1e300);
+    let tol = tolerances(1e-6, 1e-6, f64::INFINITY);
+    let (seen, _) = observed(&sys, &tol, 1.0, 0.0, 1.0);
+    let (t, x) = (
+        seen.points.last().unwrap().0,
+        seen.points.last().unwrap().1[0],
+    );
+    assert_eq!(t, 1.0);
+    assert!((x / 1e300 - 1.0).abs() < 1e-12, "x(1) = {x:e}");
+}
+
+/// Only the modes that change are reported: with two switching functions (the stop of
+/// `forced` and its time switch at 2.5 s), each index's events alternate from its initial
+/// mode, and the time switch falls exactly once, at 2.5 s.
+#[test]
+fn each_event_reports_a_mode_that_changes() {
+    let sys = forced(0.4);
+    let tol = tolerances(1e-9, 1e-9, f64::INFINITY);
+    let x0 = [0.0, 2.0];
+    let m0 = Integrator::<2, 2>::restart_modes(&sys, 0.0, &x0);
+    let (r, _, _, _, events) =
+        integrate(&mut Integrator::new(), &sys, &tol, (0.0, x0, m0), 6.0, 24);
+    r.unwrap();
+    for index in 0..2 {
+        let mut bit = m0 & (1 << index) != 0;
+        for e in events.iter().filter(|e| e.index == index) {
+            assert_eq!(e.rising, !bit, "{e:?} in {events:?}");
+            bit = e.rising;
+        }
+    }
+    let time_switch: Vec<&Event> = events.iter().filter(|e| e.index == 1).collect();
+    assert_eq!(time_switch.len(), 1, "{events:?}");
+    assert!((time_switch[0].time - 2.5).abs() < 1e-12 && !time_switch[0].rising);
+    assert!(
+        events.iter().any(|e| e.index == 0),
+        "the stop engages: {events:?}"
+    );
 }

@@ -69,8 +69,9 @@ pub mod expected {
 /// Why a valid fmi2DoStep may end with fmi2Discard (docs/oleostrut.md §13.1 item 14, §14.5,
 /// §15.1, §15.3), as bits of a licence: the driver grants a licence only where its own record
 /// of the instance shows that cause to be possible, and a Discard without one is a failure.
-/// With valid parameters the model discards only where the gas volume is driven to zero; the
-/// other Discards guard against inputs, parameters or step sizes too extreme to integrate.
+/// With valid parameters the model discards where the gas volume is driven to zero or one step
+/// passes a per-step guard (the work budget, more than 10 000 events); the other Discards guard
+/// against inputs, parameters or step sizes too extreme to integrate.
 mod discard {
     /// The gas volume collapses, or an input jump has no finite energy (§14.5, §15.3).
     pub const COLLAPSE: u8 = 1;
@@ -85,10 +86,10 @@ mod discard {
     /// A blob altered and re-checksummed whose phase byte says initialized while its payload
     /// holds no initialized model (only a deserialized state can be that).
     pub const ALTERED: u8 = 16;
-    /// More than 10 000 events in one call (§14.5). Not in §13.1 item 14's list, but real: the
-    /// default landing at tolerance 1e-4 in one 10 s step chatters on the top-out stop, where
-    /// the strut comes to rest (measured: Discard at t = 3.52 s; 1 s steps and tolerance 1e-6
-    /// complete). Licensed for steps longer than [`CHATTER_STEP`] only.
+    /// More than 10 000 events in one call (§13.1 item 14, §14.5): the default landing at
+    /// tolerance 1e-4 in one 10 s step chatters on the top-out stop, where the strut comes to
+    /// rest (Discard at t = 3.52 s; 1 s steps and tolerance 1e-6 complete; tests/abuse.rs).
+    /// Licensed for steps longer than [`CHATTER_STEP`] only.
     pub const CHATTER: u8 = 32;
     pub const CHATTER_STEP: f64 = 1.0;
     /// The phrases of the logged reasons (src/strut/fmu.rs) and the cause each belongs to.
@@ -294,6 +295,33 @@ macro_rules! api {
     }};
 }
 
+/// `self.checked` for an FMI function whose only argument is the instance (`fmi2Reset(c)`, ...):
+/// the function is named once, for the call and for the trace. `pure: bool` gives the status;
+/// `on_ok: Phase`, for a call that changes the state, makes that transition when the call
+/// succeeds and gives whether it did.
+macro_rules! checked_call {
+    ($d:expr, $i:expr, $f:ident, pure: $pure:expr) => {
+        $d.checked($i, stringify!($f), $pure, String::new(), |d, c| unsafe {
+            api!(d, $f(c))
+        })
+    };
+    ($d:expr, $i:expr, $f:ident, on_ok: $next:expr) => {{
+        let s = checked_call!($d, $i, $f, pure: false);
+        $d.moves_on_ok($i, s, $next)
+    }};
+}
+
+/// `fmi2Get<Type>Status(c, kind, &mut value)` on instance `i`, starting from `init`, outside
+/// `checked` (the master's own look at the instance): (status, value).
+macro_rules! status_query {
+    ($d:expr, $i:expr, $f:ident($kind:expr, $init:expr)) => {{
+        let c = $d.instances[$i].c;
+        let mut value = $init;
+        let s = unsafe { api!($d, $f(c, $kind, &mut value)) };
+        (s, value)
+    }};
+}
+
 /// Deterministic bytes for the seeded run (SplitMix64).
 pub fn random_bytes(seed: u64, n: usize) -> Vec<u8> {
     let mut s = seed;
@@ -356,22 +384,16 @@ impl Bytes<'_> {
     }
 }
 
-/// The FMI 2.0 Co-Simulation states (FMI 2.0.x, 4.2.4), as the master sees them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum State {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    Fatal,
-}
-
-use State::*;
+// The FMI 2.0 Co-Simulation states (FMI 2.0.x, 4.2.4), as the master tracks them: the names are
+// the FMI layer's `Phase`, the standard's list; what the oracle knows of them (where each
+// function is allowed, the transitions, the phase byte of a saved state) is written here from
+// the standard, independent of the state machine it checks.
+use fmi2_export::Phase;
+use Phase::*;
 
 /// Where the standard's call-sequence table allows each function (Co-Simulation; this FMU never
 /// runs asynchronously, so there is no StepInProgress/StepCanceled; fmi2CancelStep has no state).
-fn allowed(function: &str, s: State) -> bool {
+fn allowed(function: &str, s: Phase) -> bool {
     let any = !matches!(s, Fatal);
     match function {
         "fmi2SetDebugLogging"
@@ -453,16 +475,16 @@ mod envelope {
     }
 }
 
-fn state_of_byte(b: u8) -> Option<State> {
-    [
-        Instantiated,
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        Terminated,
-    ]
-    .get(b as usize)
-    .copied()
+/// The state a saved FMU state's phase byte stands for (a Fatal instance cannot be saved).
+fn state_of_byte(b: u8) -> Option<Phase> {
+    Some(match b {
+        0 => Instantiated,
+        1 => InitializationMode,
+        2 => StepComplete,
+        3 => StepFailed,
+        4 => Terminated,
+        _ => return None,
+    })
 }
 
 /// Log categories in declaration order; `events, warning, discard, error, fatal, all`.
@@ -481,7 +503,7 @@ struct Instance {
     log: Box<Log>,
     /// Was a logger callback given?
     logger: bool,
-    state: State,
+    state: Phase,
     /// Which categories are switched on (the shadow of fmi2SetDebugLogging).
     on: [bool; 6],
     /// Values set since the last (re)start: value reference, bits of a Real or an Integer.
@@ -634,12 +656,17 @@ fn reals() -> impl Iterator<Item = &'static Variable> {
     VARIABLES.iter().filter(|v| v.base_type() == BaseType::Real)
 }
 
+/// The value last set for `r` in a history of (value reference, value) settings.
+fn last_set<T: Copy>(history: &[(u32, T)], r: u32) -> Option<T> {
+    history.iter().find(|(q, _)| *q == r).map(|&(_, x)| x)
+}
+
 fn variable(r: u32) -> Option<&'static Variable> {
     VARIABLES.iter().find(|v| v.value_reference == r)
 }
 
 /// Would the standard (and the model description) refuse setting `v` to `x` in state `s`?
-fn must_refuse_set(v: Option<&Variable>, base: BaseType, s: State, real: Option<f64>) -> bool {
+fn must_refuse_set(v: Option<&Variable>, base: BaseType, s: Phase, real: Option<f64>) -> bool {
     let Some(v) = v else { return true };
     if v.base_type() != base {
         return true;
@@ -858,7 +885,7 @@ impl<'a> Driver<'a> {
     }
 
     /// The state's phase as written in a blob.
-    fn blob_state(&self, blob: &[u8]) -> State {
+    fn blob_state(&self, blob: &[u8]) -> Phase {
         let phase = envelope::phase_at(blob).and_then(|p| blob.get(p).copied());
         match phase.and_then(state_of_byte) {
             Some(s) => s,
@@ -1262,29 +1289,21 @@ impl<'a> Driver<'a> {
         }
     }
 
-    fn enter(&mut self, i: usize) {
-        let s = self.checked(
-            i,
-            "fmi2EnterInitializationMode",
-            false,
-            String::new(),
-            |d, c| unsafe { api!(d, fmi2EnterInitializationMode(c)) },
-        );
+    /// The state transition of a call that succeeded with status `s` (the standard's
+    /// transitions on fmi2OK; a refused call leaves the state). Returns whether it moved.
+    fn moves_on_ok(&mut self, i: usize, s: fmi2Status, next: Phase) -> bool {
         if s == OK {
-            self.instances[i].state = InitializationMode;
+            self.instances[i].state = next;
         }
+        s == OK
+    }
+
+    fn enter(&mut self, i: usize) {
+        checked_call!(self, i, fmi2EnterInitializationMode, on_ok: InitializationMode);
     }
 
     fn exit(&mut self, i: usize) {
-        let s = self.checked(
-            i,
-            "fmi2ExitInitializationMode",
-            false,
-            String::new(),
-            |d, c| unsafe { api!(d, fmi2ExitInitializationMode(c)) },
-        );
-        if s == OK {
-            self.instances[i].state = StepComplete;
+        if checked_call!(self, i, fmi2ExitInitializationMode, on_ok: StepComplete) {
             self.stats.initialized += 1;
             self.check_all_reals(i, "after fmi2ExitInitializationMode", true);
         } else if self.instances[i].state == InitializationMode {
@@ -1323,20 +1342,11 @@ impl<'a> Driver<'a> {
     }
 
     fn terminate(&mut self, i: usize) {
-        let s = self.checked(i, "fmi2Terminate", false, String::new(), |d, c| unsafe {
-            api!(d, fmi2Terminate(c))
-        });
-        if s == OK {
-            self.instances[i].state = Terminated;
-        }
+        checked_call!(self, i, fmi2Terminate, on_ok: Terminated);
     }
 
     fn reset(&mut self, i: usize) {
-        let s = self.checked(i, "fmi2Reset", false, String::new(), |d, c| unsafe {
-            api!(d, fmi2Reset(c))
-        });
-        if s == OK {
-            self.instances[i].state = Instantiated;
+        if checked_call!(self, i, fmi2Reset, on_ok: Instantiated) {
             self.stats.resets += 1;
             self.restart_shadow(i);
             let now = self.snapshot(i);
@@ -1349,9 +1359,7 @@ impl<'a> Driver<'a> {
     }
 
     fn cancel_step(&mut self, i: usize) {
-        let s = self.checked(i, "fmi2CancelStep", true, String::new(), |d, c| unsafe {
-            api!(d, fmi2CancelStep(c))
-        });
+        let s = checked_call!(self, i, fmi2CancelStep, pure: true);
         check!(
             self,
             s == ERROR,
@@ -1420,16 +1428,24 @@ impl<'a> Driver<'a> {
         );
     }
 
+    /// `n` value references of type `base` (`reference`) and the value `value` draws for each.
+    fn draw_sets<T>(
+        &mut self,
+        n: usize,
+        base: BaseType,
+        value: fn(&mut Self, Option<&Variable>) -> T,
+    ) -> (Vec<u32>, Vec<T>) {
+        (0..n)
+            .map(|_| {
+                let r = self.reference(base);
+                (r, value(self, variable(r)))
+            })
+            .unzip()
+    }
+
     fn set_real(&mut self, i: usize) {
         let n = self.input.weighted(&[5, 70, 15, 10]);
-        let mut refs = Vec::new();
-        let mut vals = Vec::new();
-        for _ in 0..n {
-            let r = self.reference(BaseType::Real);
-            let v = self.real_for(variable(r));
-            refs.push(r);
-            vals.push(v);
-        }
+        let (refs, vals) = self.draw_sets(n, BaseType::Real, Self::real_for);
         let null = n > 0 && self.input.chance(3);
         let state = self.instances[i].state;
         let refused = null
@@ -1478,14 +1494,7 @@ impl<'a> Driver<'a> {
 
     fn set_integer(&mut self, i: usize) {
         let n = self.input.weighted(&[5, 80, 15]);
-        let mut refs = Vec::new();
-        let mut vals = Vec::new();
-        for _ in 0..n {
-            let r = self.reference(BaseType::Integer);
-            let v = self.integer_for(variable(r));
-            refs.push(r);
-            vals.push(v);
-        }
+        let (refs, vals) = self.draw_sets(n, BaseType::Integer, Self::integer_for);
         let state = self.instances[i].state;
         let refused = refs.iter().zip(&vals).any(|(&r, &x)| {
             let v = variable(r);
@@ -1579,12 +1588,7 @@ impl<'a> Driver<'a> {
         if s == OK {
             for (&r, &x) in refs.iter().zip(&vals) {
                 check!(self, x.is_finite(), "fmi2GetReal({r}) = {x} with fmi2OK");
-                let set = self.instances[i]
-                    .set_reals
-                    .iter()
-                    .find(|(q, _)| *q == r)
-                    .map(|(_, b)| *b);
-                if let Some(bits) = set {
+                if let Some(bits) = last_set(&self.instances[i].set_reals, r) {
                     check!(
                         self,
                         x.to_bits() == bits,
@@ -1603,12 +1607,7 @@ impl<'a> Driver<'a> {
             api!(d, fmi2GetInteger(c, &r, 1, &mut v))
         });
         if s == OK {
-            let set = self.instances[i]
-                .set_integers
-                .iter()
-                .find(|(q, _)| *q == r)
-                .map(|(_, x)| *x);
-            if let Some(x) = set {
+            if let Some(x) = last_set(&self.instances[i].set_integers, r) {
                 check!(self, v == x, "fmi2GetInteger({r}) = {v}, but {x} was set");
             }
         } else if variable(r).is_some_and(|v| v.base_type() == BaseType::Integer)
@@ -1888,14 +1887,11 @@ impl<'a> Driver<'a> {
     // ---------------------------------------------------------------- stepping
 
     fn current_time(&mut self, i: usize) -> f64 {
-        let c = self.instances[i].c;
-        let mut t = f64::NAN;
-        let s = unsafe {
-            api!(
-                self,
-                fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t)
-            )
-        };
+        let (s, t) = status_query!(
+            self,
+            i,
+            fmi2GetRealStatus(fmi2StatusKind_fmi2LastSuccessfulTime, f64::NAN)
+        );
         check!(
             self,
             s == OK && t.is_finite(),
@@ -2075,14 +2071,11 @@ impl<'a> Driver<'a> {
                     "fmi2LastSuccessfulTime {after} outside [{t}, {}]",
                     t + h
                 );
-                let c = self.instances[i].c;
-                let mut terminated = -1;
-                let st = unsafe {
-                    api!(
-                        self,
-                        fmi2GetBooleanStatus(c, fmi2StatusKind_fmi2Terminated, &mut terminated)
-                    )
-                };
+                let (st, terminated) = status_query!(
+                    self,
+                    i,
+                    fmi2GetBooleanStatus(fmi2StatusKind_fmi2Terminated, -1)
+                );
                 check!(
                     self,
                     st == OK && terminated == 1,
@@ -2138,26 +2131,36 @@ impl<'a> Driver<'a> {
             return;
         }
         let bytes = self.snapshot(i).expect("not fatal");
+        let shadow = self.instances[i].shadow;
+        self.keep_handle(
+            i,
+            "fmi2GetFMUstate",
+            reuse,
+            Handle {
+                ptr: slot,
+                bytes,
+                canonical: true,
+                shadow,
+            },
+        );
+    }
+
+    /// Keeps the FMU state `handle.ptr` that `function` returned OK: into the handle `reuse` it
+    /// was given (which must come back unchanged), or as a new handle (at most 8 are kept, the
+    /// oldest is freed).
+    fn keep_handle(&mut self, i: usize, function: &str, reuse: Option<usize>, handle: Handle) {
         match reuse {
             Some(h) => {
                 check!(
                     self,
-                    slot == self.handles[h].ptr,
-                    "fmi2GetFMUstate replaced a reused handle"
+                    handle.ptr == self.handles[h].ptr,
+                    "{function} replaced the reused handle it was given"
                 );
-                self.handles[h].bytes = bytes;
-                self.handles[h].canonical = true;
-                self.handles[h].shadow = self.instances[i].shadow;
+                self.handles[h] = handle;
             }
             None => {
-                check!(self, !slot.is_null(), "fmi2GetFMUstate OK but NULL");
-                let shadow = self.instances[i].shadow;
-                self.handles.push(Handle {
-                    ptr: slot,
-                    bytes,
-                    canonical: true,
-                    shadow,
-                });
+                check!(self, !handle.ptr.is_null(), "{function} OK but NULL");
+                self.handles.push(handle);
                 if self.handles.len() > 8 {
                     self.free_handle(i, 0);
                 }
@@ -2199,6 +2202,20 @@ impl<'a> Driver<'a> {
         }
     }
 
+    /// What the master knows after fmi2SetFMUstate(handle `h`) succeeded: the state, history
+    /// and shadow the handle holds, no settings since. Returns the handle's bytes.
+    fn note_restored(&mut self, i: usize, h: usize) -> Vec<u8> {
+        self.stats.states_restored += 1;
+        let bytes = self.handles[h].bytes.clone();
+        let state = self.blob_state(&bytes);
+        let inst = &mut self.instances[i];
+        inst.state = state;
+        inst.set_reals.clear();
+        inst.set_integers.clear();
+        inst.shadow = self.handles[h].shadow;
+        bytes
+    }
+
     fn set_fmu_state(&mut self, i: usize) {
         let h = self.pick_handle().filter(|_| !self.input.chance(5));
         let p = h.map_or(ptr::null_mut(), |h| self.handles[h].ptr);
@@ -2214,12 +2231,7 @@ impl<'a> Driver<'a> {
             return;
         };
         if s == OK {
-            self.stats.states_restored += 1;
-            let bytes = self.handles[h].bytes.clone();
-            self.instances[i].state = self.blob_state(&bytes);
-            self.instances[i].set_reals.clear();
-            self.instances[i].set_integers.clear();
-            self.instances[i].shadow = self.handles[h].shadow;
+            let bytes = self.note_restored(i, h);
             if self.handles[h].canonical {
                 let now = self.snapshot(i);
                 let now = now.unwrap_or_default();
@@ -2440,30 +2452,17 @@ impl<'a> Driver<'a> {
             if !known {
                 self.stats.mutated_blobs_accepted += 1;
             }
-            match into {
-                Some(h) => {
-                    check!(
-                        self,
-                        slot == self.handles[h].ptr,
-                        "deserializing into a handle replaced it"
-                    );
-                    self.handles[h].bytes = blob;
-                    self.handles[h].canonical = known;
-                    self.handles[h].shadow = Shadow::UNKNOWN;
-                }
-                None => {
-                    check!(self, !slot.is_null(), "fmi2DeSerializeFMUstate OK but NULL");
-                    self.handles.push(Handle {
-                        ptr: slot,
-                        bytes: blob,
-                        canonical: known,
-                        shadow: Shadow::UNKNOWN,
-                    });
-                    if self.handles.len() > 8 {
-                        self.free_handle(i, 0);
-                    }
-                }
-            }
+            self.keep_handle(
+                i,
+                "fmi2DeSerializeFMUstate",
+                into,
+                Handle {
+                    ptr: slot,
+                    bytes: blob,
+                    canonical: known,
+                    shadow: Shadow::UNKNOWN,
+                },
+            );
             // Use it at once half of the time, so that accepted odd states get exercised.
             if self.input.chance(50) {
                 let h = into.unwrap_or(self.handles.len() - 1);
@@ -2476,12 +2475,7 @@ impl<'a> Driver<'a> {
                     |d, c| unsafe { api!(d, fmi2SetFMUstate(c, p)) },
                 );
                 if s == OK {
-                    self.stats.states_restored += 1;
-                    let bytes = self.handles[h].bytes.clone();
-                    self.instances[i].state = self.blob_state(&bytes);
-                    self.instances[i].set_reals.clear();
-                    self.instances[i].set_integers.clear();
-                    self.instances[i].shadow = self.handles[h].shadow;
+                    self.note_restored(i, h);
                     self.check_all_reals(i, &format!("after restoring a {what} blob"), false);
                 }
             }
