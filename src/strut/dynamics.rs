@@ -172,14 +172,14 @@ pub struct StrutSystem<'a> {
 
 /// Kinematics at one instant: the upper end (y_U or y_A), stroke, tyre deflection.
 #[derive(Debug, Clone, Copy)]
-struct Kinematics {
-    y_upper: f64,
-    v_upper: f64,
-    s: f64,
-    sdot: f64,
-    delta: f64,
-    delta_dot: f64,
-    road_rate: f64,
+pub(super) struct Kinematics {
+    pub(super) y_upper: f64,
+    pub(super) v_upper: f64,
+    pub(super) s: f64,
+    pub(super) sdot: f64,
+    pub(super) delta: f64,
+    pub(super) delta_dot: f64,
+    pub(super) road_rate: f64,
 }
 
 impl<'a> StrutSystem<'a> {
@@ -196,7 +196,7 @@ impl<'a> StrutSystem<'a> {
     }
 
     #[inline]
-    fn kinematics(&self, t: f64, x: &[f64; N_STATES]) -> Kinematics {
+    pub(super) fn kinematics(&self, t: f64, x: &[f64; N_STATES]) -> Kinematics {
         let (y_upper, v_upper) = if self.strut.attachment {
             self.inputs.attachment(t)
         } else {

@@ -3,6 +3,7 @@
 pub mod dynamics;
 pub mod fmu;
 pub mod initial;
+pub mod jacobian;
 pub mod params;
 pub mod physics;
 #[cfg(test)]

@@ -21,4 +21,10 @@ impl Friction {
     pub fn force(&self, sdot: f64) -> f64 {
         self.force * (sdot * self.inv_velocity).tanh()
     }
+
+    /// dF_f/dṡ = (F_c / v_f)(1 − tanh²(ṡ / v_f)), for the Jacobian (docs/oleostrut.md §14.7).
+    pub fn slope(&self, sdot: f64) -> f64 {
+        let th = (sdot * self.inv_velocity).tanh();
+        self.force * self.inv_velocity * (1.0 - th * th)
+    }
 }

@@ -52,6 +52,23 @@ impl StrutForces {
     };
 }
 
+/// The partial derivatives of [`StrutForces`] with respect to the stroke s and its rate ṡ,
+/// with the modes held (for the Jacobian, docs/oleostrut.md §14.7).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForcePartials {
+    /// ∂F_s/∂s = K_g + ∂(F_T + F_B)/∂s.
+    pub total_s: f64,
+    /// ∂F_s/∂ṡ = ∂F_h/∂ṡ + ∂F_f/∂ṡ + ∂(F_T + F_B)/∂ṡ.
+    pub total_sdot: f64,
+    /// ∂F_h/∂ṡ.
+    pub hydraulic_sdot: f64,
+    /// ∂F_f/∂ṡ.
+    pub friction_sdot: f64,
+    /// ∂(F_T + F_B)/∂s and ∂(F_T + F_B)/∂ṡ.
+    pub stop_s: f64,
+    pub stop_sdot: f64,
+}
+
 /// A validated parameter set with the derived constants of the force laws.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Strut {
@@ -240,6 +257,41 @@ impl Strut {
             stop,
             total: gas + hydraulic + friction + stop,
             pressure,
+        })
+    }
+
+    /// The partials of [`Self::forces`] with the same modes held: the gas stiffness of the held
+    /// stage, the orifice slope of the held Merritt regime, the friction slope, and the stops
+    /// whose bits are set. `OutOfDomain` where `forces` fails.
+    pub fn force_partials(
+        &self,
+        s: f64,
+        sdot: f64,
+        modes: u32,
+    ) -> Result<ForcePartials, OutOfDomain> {
+        let gas_s = self.gas.stiffness(s, modes & mode_bit(STAGE2) != 0)?;
+        let hydraulic_sdot = self
+            .orifice
+            .force_slope(sdot, modes & mode_bit(TURBULENT) != 0);
+        let friction_sdot = self.friction.slope(sdot);
+        let (mut stop_s, mut stop_sdot) = (0.0, 0.0);
+        if modes & mode_bit(TOP_OUT) != 0 {
+            let (ds, dv) = self.stops.top_out_partials(s, sdot);
+            stop_s += ds;
+            stop_sdot += dv;
+        }
+        if modes & mode_bit(BOTTOMING) != 0 {
+            let (ds, dv) = self.stops.bottoming_partials(s, sdot);
+            stop_s += ds;
+            stop_sdot += dv;
+        }
+        Ok(ForcePartials {
+            total_s: gas_s + stop_s,
+            total_sdot: hydraulic_sdot + friction_sdot + stop_sdot,
+            hydraulic_sdot,
+            friction_sdot,
+            stop_s,
+            stop_sdot,
         })
     }
 

@@ -142,4 +142,17 @@ impl Orifice {
             sdot * (self.lam2[i] * a + self.lam1[i])
         }
     }
+
+    /// dF_h/dṡ with the Merritt regime held and the orifice count by the sign of ṡ (as in
+    /// [`Self::force`]): laminar 2 lam2 |ṡ| + lam1, turbulent 2 tur2 |ṡ| + 1.5 tur15 √|ṡ|.
+    /// At ṡ = 0 it is the slope of the compression side (the one `force` uses there).
+    pub fn force_slope(&self, sdot: f64, turbulent: bool) -> f64 {
+        let i = usize::from(sdot < 0.0);
+        let a = sdot.abs();
+        if turbulent || self.always_turbulent {
+            2.0 * self.tur2[i] * a + 1.5 * self.tur15[i] * a.sqrt()
+        } else {
+            2.0 * self.lam2[i] * a + self.lam1[i]
+        }
+    }
 }

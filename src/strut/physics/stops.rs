@@ -71,4 +71,35 @@ impl Stops {
     pub fn static_force(&self, s: f64) -> f64 {
         self.elastic(s)
     }
+
+    /// (∂F_T/∂s, ∂F_T/∂ṡ) of [`Self::top_out`]: (k_e − d_e ṡ, −d_e s) where the stop pushes
+    /// (s < 0 and k_e − d_e ṡ > 0), else zero (the clamped branches are constant).
+    pub fn top_out_partials(&self, s: f64, sdot: f64) -> (f64, f64) {
+        let k = self.stiffness - self.damping * sdot;
+        if s < 0.0 && k > 0.0 {
+            (k, -self.damping * s)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
+    /// (∂F_B/∂s, ∂F_B/∂ṡ) of [`Self::bottoming`]: (k_e + d_e ṡ, d_e (s − s_max)) where the
+    /// stop pushes, else zero.
+    pub fn bottoming_partials(&self, s: f64, sdot: f64) -> (f64, f64) {
+        let k = self.stiffness + self.damping * sdot;
+        if s > self.stroke_max && k > 0.0 {
+            (k, self.damping * (s - self.stroke_max))
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
+    /// d/ds of [`Self::elastic`]: k_e beyond either stop (chosen by the state), else 0.
+    pub fn elastic_slope(&self, s: f64) -> f64 {
+        if s < 0.0 || s > self.stroke_max {
+            self.stiffness
+        } else {
+            0.0
+        }
+    }
 }

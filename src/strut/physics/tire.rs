@@ -27,6 +27,15 @@ impl Tire {
         }
     }
 
+    /// (∂F_t/∂δ, ∂F_t/∂δ̇) of [`Self::force`]: (k_t, c_t) while in contact and pushing, else 0.
+    pub fn force_partials(&self, delta: f64, delta_dot: f64, contact: bool) -> (f64, f64) {
+        if contact && self.stiffness * delta + self.damping * delta_dot > 0.0 {
+            (self.stiffness, self.damping)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
     /// Stored energy ½ k_t δ² while δ > 0, else 0.
     #[inline]
     pub fn energy(&self, delta: f64) -> f64 {

@@ -4,6 +4,7 @@ mod communication;
 mod energy;
 mod equilibrium;
 mod gas;
+mod jacobian;
 mod landing;
 mod numbers;
 mod orifice;
