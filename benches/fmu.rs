@@ -31,7 +31,7 @@
 //! name (`cargo bench --bench fmu -- landing`).
 
 use std::ptr;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use fmi2_test_support::*;
 use oleostrut::fmi2::{FmuModel, Logger, StepOutcome};
@@ -39,140 +39,12 @@ use oleostrut::solver::Statistics;
 use oleostrut::strut::fmu::StrutFmu;
 use oleostrut::strut::variables::{vr, INITIAL_STATIC};
 
-const OK: fmi2Status = fmi2Status_fmi2OK;
-const WARNING: fmi2Status = fmi2Status_fmi2Warning;
-
-/// Communication step.
-const H: f64 = 1e-3;
-/// Reference tolerance for the accuracy column.
-const REFERENCE_TOLERANCE: f64 = 1e-10;
-
-/// Semi-prepared bump of docs/oleostrut.md §8.3.
-const BUMP_HEIGHT: f64 = 0.0532;
-const BUMP_LENGTH: f64 = 0.6096;
-const BUMP_SPEED: f64 = 3.0;
-const BUMP_START: f64 = 0.2;
-/// The bump repeats with this period over the 10 s run.
-const BUMP_PERIOD: f64 = 2.0;
-
-#[derive(Clone, Copy, PartialEq)]
-enum Kind {
-    Landing,
-    Bumps,
-}
-
-#[derive(Clone, Copy)]
-struct Scenario {
-    name: &'static str,
-    kind: Kind,
-    steps: usize,
-}
-
-impl Scenario {
-    fn simulated_time(&self) -> f64 {
-        self.steps as f64 * H
-    }
-}
-
-const SCENARIOS: [Scenario; 2] = [
-    Scenario {
-        name: "landing 1.5 s",
-        kind: Kind::Landing,
-        steps: 1500,
-    },
-    Scenario {
-        name: "bumps 10 s",
-        kind: Kind::Bumps,
-        steps: 10_000,
-    },
-];
-
-/// Road height and rate of the repeated 1 − cos bump at time `t`.
-fn road(t: f64) -> (f64, f64) {
-    let duration = BUMP_LENGTH / BUMP_SPEED;
-    let k = ((t - BUMP_START) / BUMP_PERIOD).floor().max(0.0);
-    let tau = t - BUMP_START - k * BUMP_PERIOD;
-    if (0.0..=duration).contains(&tau) {
-        let w = 2.0 * std::f64::consts::PI * BUMP_SPEED / BUMP_LENGTH;
-        (
-            0.5 * BUMP_HEIGHT * (1.0 - (w * tau).cos()),
-            0.5 * BUMP_HEIGHT * w * (w * tau).sin(),
-        )
-    } else {
-        (0.0, 0.0)
-    }
-}
-
-/// One pass through the C API; returns `strut.force` after every step.
-fn run_c_api(lib: &Fmi2Binding, sc: &Scenario, tolerance: Option<f64>, forces: &mut Vec<f64>) {
-    forces.clear();
-    let log = Log::default();
-    let functions = callbacks(&log);
-    let (name, guid) = (c("bench"), c(oleostrut::GUID));
-    let check = |what: &str, s: fmi2Status| {
-        assert!(
-            s == OK || s == WARNING,
-            "{what}: status {s}: {:?}",
-            log.texts()
-        );
-    };
-    unsafe {
-        let inst = lib.fmi2Instantiate(
-            name.as_ptr(),
-            fmi2Type_fmi2CoSimulation,
-            guid.as_ptr(),
-            ptr::null(),
-            &functions,
-            0,
-            0,
-        );
-        assert!(!inst.is_null(), "fmi2Instantiate: {:?}", log.texts());
-        if sc.kind == Kind::Bumps {
-            let (r, v) = (vr::INITIAL_CONDITION, INITIAL_STATIC);
-            check("initial.condition", lib.fmi2SetInteger(inst, &r, 1, &v));
-            let (r, v) = (vr::LIFT_FRACTION, 0.0);
-            check("lift_fraction", lib.fmi2SetReal(inst, &r, 1, &v));
-        }
-        check(
-            "fmi2SetupExperiment",
-            lib.fmi2SetupExperiment(
-                inst,
-                tolerance.is_some() as fmi2Boolean,
-                tolerance.unwrap_or(0.0),
-                0.0,
-                0,
-                0.0,
-            ),
-        );
-        check(
-            "fmi2EnterInitializationMode",
-            lib.fmi2EnterInitializationMode(inst),
-        );
-        check(
-            "fmi2ExitInitializationMode",
-            lib.fmi2ExitInitializationMode(inst),
-        );
-        let road_refs = [vr::ROAD_HEIGHT, vr::ROAD_RATE];
-        let force_ref = vr::STRUT_FORCE;
-        let mut t = 0.0;
-        for _ in 0..sc.steps {
-            if sc.kind == Kind::Bumps {
-                let (z, r) = road(t);
-                check(
-                    "fmi2SetReal",
-                    lib.fmi2SetReal(inst, road_refs.as_ptr(), 2, [z, r].as_ptr()),
-                );
-            }
-            check("fmi2DoStep", lib.fmi2DoStep(inst, t, H, 1));
-            t += H;
-            let mut f = f64::NAN;
-            check("fmi2GetReal", lib.fmi2GetReal(inst, &force_ref, 1, &mut f));
-            forces.push(f);
-        }
-        check("fmi2Terminate", lib.fmi2Terminate(inst));
-        lib.fmi2FreeInstance(inst);
-    }
-}
+#[path = "common/mod.rs"]
+mod common;
+use common::{
+    median, relative_deviation, repeat_timed, road, run_c_api, time_budget, Kind, Scenario, H,
+    REFERENCE_TOLERANCE, SCENARIOS,
+};
 
 /// The same run on the model type (the code behind the C API), to read the integrator's
 /// statistics. Returns `strut.force` after every step and the statistics.
@@ -208,26 +80,6 @@ fn run_model(sc: &Scenario, tolerance: Option<f64>) -> (Vec<f64>, Statistics) {
     (forces, m.solver_statistics())
 }
 
-fn median(v: &mut [Duration]) -> Duration {
-    v.sort();
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2
-    }
-}
-
-/// Max |a − b| / max |b|.
-fn relative_deviation(a: &[f64], reference: &[f64]) -> f64 {
-    let peak = reference.iter().fold(0.0f64, |m, f| m.max(f.abs()));
-    let dev = a
-        .iter()
-        .zip(reference)
-        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    dev / peak
-}
-
 struct Row {
     scenario: &'static str,
     tolerance: String,
@@ -244,10 +96,7 @@ struct Row {
 }
 
 fn main() {
-    let budget = std::env::var("OLEOSTRUT_BENCH_SECONDS")
-        .ok()
-        .and_then(|s| s.parse::<f64>().ok())
-        .unwrap_or(1.5);
+    let budget = time_budget();
     // `cargo bench --bench fmu -- landing`: only the runs whose name contains an argument
     // (cargo passes `--bench` itself, which is skipped).
     let filters: Vec<String> = std::env::args()
@@ -278,18 +127,7 @@ fn main() {
         let mut reference = Vec::new();
         run_c_api(&lib, sc, Some(REFERENCE_TOLERANCE), &mut reference);
         for &(tol, label) in &tolerances {
-            // Warm-up (page faults, caches, branch predictors), then timed repetitions.
-            run_c_api(&lib, sc, tol, &mut forces);
-            let mut times = Vec::new();
-            let start = Instant::now();
-            while times.len() < 5
-                || (start.elapsed().as_secs_f64() < budget && times.len() < 10_000)
-            {
-                let t0 = Instant::now();
-                run_c_api(&lib, sc, tol, &mut forces);
-                times.push(t0.elapsed());
-                std::hint::black_box(&forces);
-            }
+            let mut times = repeat_timed(budget, || run_c_api(&lib, sc, tol, &mut forces));
             let reps = times.len();
             let min = *times.iter().min().unwrap();
             let med = median(&mut times);

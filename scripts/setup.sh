@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what building and testing OleoStrut needs, on a fresh Debian 12 machine or an old one:
 #   - libclang for bindgen (apt-get; `apt-get update` only when a package is missing),
+#   - libsundials-dev (SUNDIALS 6 CVODE) for the CVODE comparison benchmark (benches/cvode),
 #   - .venv with the pinned Python packages of requirements.txt and the `oleostrut` package of
 #     pyproject.toml in editable mode (skipped when its stamp matches),
 #   - checks that cargo is there (the Rust toolchain is not installed by this script),
@@ -84,6 +85,13 @@ setup_system() {
     [ -z "$(missing_libclang)" ] || die "apt-get did not install: $(missing_libclang)"
 }
 
+# SUNDIALS CVODE for the comparison benchmark (`cargo bench --bench cvode`, docs/oleostrut.md
+# §14.8); only that bench links it, but clippy --all-targets and a bench build need it present.
+setup_sundials() {
+    dpkg-query -W -f='${Status}\n' libsundials-dev 2>/dev/null | grep -q '^install ok installed$' ||
+        apt_install libsundials-dev
+}
+
 setup_python() {
     local python="${PYTHON:-python3}" req="$ROOT/requirements.txt" stamp="$VENV/.requirements.stamp"
     local project="$ROOT/pyproject.toml"
@@ -117,6 +125,7 @@ case "$mode" in
 --mutants) cargo_tool cargo-mutants "$MUTANTS_VERSION" ;;
 *)
     [ "$mode" = --python ] || setup_system
+    [ "$mode" = --python ] || setup_sundials
     [ "$mode" = --system ] || setup_python
     [ "$mode" != all ] || setup_targets
     ;;

@@ -381,8 +381,7 @@ fn compare(
     for i in 0..N_STATES {
         for k in 0..N_VARS {
             let d = ((other[i][k] - reference[i][k]) * cs[k]).abs();
-            // Written so that a NaN fails.
-            if !(d <= tol * sizes[i]) {
+            if d.is_nan() || d > tol * sizes[i] {
                 return Err(format!(
                     "entry ({i}, {k}): {} against {} (row size {:e})",
                     reference[i][k], other[i][k], sizes[i]
