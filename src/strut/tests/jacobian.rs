@@ -476,9 +476,9 @@ fn points(st: &Strut) -> Vec<[f64; N_VARS]> {
     out
 }
 
-/// The modes to test at `v`: those of the signs of the switching functions, and for every
-/// surface the point lies next to, the other side's mode held.
-fn modes_at(st: &Strut, v: &[f64; N_VARS]) -> Vec<u32> {
+/// The switching functions at `v`, and which of them are near their surface (within 1e-5 of
+/// their size; the points near a surface are 1e-6 from it).
+fn surfaces_at(st: &Strut, v: &[f64; N_VARS]) -> ([f64; N_EVENTS], [bool; N_EVENTS]) {
     let (x, u) = split(v);
     let sys = StrutSystem::new(
         st,
@@ -487,11 +487,18 @@ fn modes_at(st: &Strut, v: &[f64; N_VARS]) -> Vec<u32> {
     );
     let mut g = [0.0; N_EVENTS];
     sys.switching(0.0, &x, &mut g);
+    let scale = [0.1, 0.1, 0.1, 0.1, o_scale(st)];
+    (g, std::array::from_fn(|i| g[i].abs() < 1e-5 * scale[i]))
+}
+
+/// The modes to test at `v`: those of the signs of the switching functions, and for every
+/// surface the point lies next to, the other side's mode held.
+fn modes_at(st: &Strut, v: &[f64; N_VARS]) -> Vec<u32> {
+    let (g, near) = surfaces_at(st, v);
     let base = modes_from_signs(&g);
     let mut out = vec![base];
-    let scale = [0.1, 0.1, 0.1, 0.1, o_scale(st)];
-    for i in 0..N_EVENTS {
-        if g[i].abs() < 1e-5 * scale[i] {
+    for (i, &n) in near.iter().enumerate() {
+        if n {
             out.push(base ^ mode_bit(i));
         }
     }
@@ -596,6 +603,41 @@ fn every_reachable_mode_combination_is_checked() {
                         );
                     }
                 }
+            }
+        }
+    }
+}
+
+/// Each switching surface that exists in a configuration is approached from both sides, and on
+/// each side with either value of its mode bit held (the mode of the side the step started on).
+#[test]
+fn every_switching_surface_is_checked_from_both_sides_with_either_mode() {
+    for (name, p) in configurations() {
+        let st = Strut::new(&p);
+        let mut seen = [[[false; 2]; 2]; N_EVENTS];
+        for v in points(&st) {
+            let (g, near) = surfaces_at(&st, &v);
+            for modes in modes_at(&st, &v) {
+                for i in (0..N_EVENTS).filter(|&i| near[i]) {
+                    seen[i][usize::from(g[i] > 0.0)][usize::from(modes & mode_bit(i) != 0)] = true;
+                }
+            }
+        }
+        let double = p.secondary_volume > 0.0;
+        let laminar = p.orifice_length > 0.0;
+        for (i, exists) in [
+            (CONTACT, true),
+            (STAGE2, double),
+            (TOP_OUT, true),
+            (BOTTOMING, true),
+            (TURBULENT, laminar),
+        ] {
+            if exists {
+                assert_eq!(
+                    seen[i], [[true; 2]; 2],
+                    "{name} {:?}: surface {i} (sides g < 0, g > 0; mode clear, set)",
+                    p.coupling
+                );
             }
         }
     }
