@@ -7,6 +7,8 @@
 # integrating past the points. Prints each count and the ratios to the FMU's.
 #
 # Usage: scripts/callgrind.sh [fmu|tstop|past ...]   (default: all three). About a minute.
+# OLEOSTRUT_CALLGRIND_BENCH=rosenbrock counts the landings of benches/rosenbrock instead (the
+# sides are then <run>:<tolerance>, e.g. dopri5:1e-6 ros-past:1e-4; docs/oleostrut.md §14.9).
 set -euo pipefail
 # shellcheck source=scripts/lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -15,29 +17,30 @@ cd "$ROOT"
 command -v valgrind >/dev/null 2>&1 || apt_install valgrind
 bash scripts/setup.sh --system
 
+bench="${OLEOSTRUT_CALLGRIND_BENCH:-cvode}"
 sides=("$@")
 [ ${#sides[@]} -gt 0 ] || sides=(fmu tstop past)
 
 # The bench executable (and next to it the fresh liboleostrut.so it loads).
-exe="$(nice -n 10 cargo bench --bench cvode --no-run --message-format=json 2>/dev/null |
+exe="$(nice -n 10 cargo bench --bench "$bench" --no-run --message-format=json 2>/dev/null |
     python3 -c 'import json, sys
 for line in sys.stdin:
     m = json.loads(line)
-    if m.get("reason") == "compiler-artifact" and m["target"]["name"] == "cvode" and m.get("executable"):
-        print(m["executable"])')"
-[ -x "$exe" ] || die "cargo bench --bench cvode --no-run built no executable"
+    if m.get("reason") == "compiler-artifact" and m["target"]["name"] == sys.argv[1] and m.get("executable"):
+        print(m["executable"])' "$bench")"
+[ -x "$exe" ] || die "cargo bench --bench $bench --no-run built no executable"
 
 out="$ROOT/target/callgrind"
 mkdir -p "$out"
 declare -A count
 for side in "${sides[@]}"; do
-    file="$out/callgrind.$side.out"
+    file="$out/callgrind.${side//:/-}.out"
     OLEOSTRUT_CALLGRIND="$side" valgrind --tool=callgrind --callgrind-out-file="$file" \
-        --toggle-collect='*counted_landing*' "$exe" >"$out/$side.log" 2>&1 ||
-        { cat "$out/$side.log" >&2; die "valgrind failed for $side"; }
+        --toggle-collect='*counted_landing*' "$exe" >"$out/${side//:/-}.log" 2>&1 ||
+        { cat "$out/${side//:/-}.log" >&2; die "valgrind failed for $side"; }
     count[$side]="$(awk '/^(summary|totals):/ {print $2; exit}' "$file")"
     [ -n "${count[$side]}" ] || die "no instruction total in $file"
-    printf '%-6s landing: %15s instructions\n' "$side" "${count[$side]}"
+    printf '%-16s landing: %15s instructions\n' "$side" "${count[$side]}"
 done
 if [ -n "${count[fmu]:-}" ]; then
     for side in tstop past; do
