@@ -6,11 +6,24 @@
 
 // The export list (only the fmi2 functions): fmi2-export/src/symbols.rs.
 include!("fmi2-export/src/symbols.rs");
+// With the `fmi3` feature, the same list with the fmi3 functions instead (docs/oleostrut.md §20.1).
+include!("fmi3-export/src/symbols.rs");
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=fmi2-export/src/symbols.rs");
-    fmi2_export_link_args();
+    println!("cargo:rerun-if-changed=fmi3-export/src/symbols.rs");
+    let fmi3 = std::env::var_os("CARGO_FEATURE_FMI3").is_some();
+    if let Some(list) = fmi2_export_link_args().filter(|_| fmi3) {
+        fmi3_retarget_export_list(&list, &FMI2_FUNCTIONS);
+    }
+    if fmi3 {
+        model_description::xml3::write_build_outputs(
+            &oleostrut_table::MODEL_INFO,
+            oleostrut_table::VARIABLES,
+            "tables/oleostrut/src/lib.rs",
+        );
+    }
     if std::env::var_os("CARGO_FEATURE_INTEGER_ENUMS").is_some() {
         model_description::xml::write_build_outputs(
             &oleostrut_table::integer::MODEL_INFO,

@@ -5,7 +5,12 @@
 #             (imports only system DLLs: the CRT is the Universal CRT, no MinGW runtime DLL)
 #   darwin64  a universal dylib: x86_64 (macOS 10.12 and later, Rust's own minimum) + arm64
 #             (macOS 11.0, the first on Apple silicon) -> target/darwin64/liboleostrut.dylib
-# Usage: scripts/cross.sh win64|darwin64 [-p PACKAGE]     (default package: oleostrut)
+#             (its two slices stay in target/{x86_64,aarch64}-apple-darwin/release/)
+#   aarch64-linux, x86_64-linux  <arch>-unknown-linux-gnu, glibc 2.17 as portable.sh's build
+#             -> target/<arch>-unknown-linux-gnu/release/liboleostrut.so (the FMI 3.0 archive)
+# Usage: scripts/cross.sh win64|darwin64|aarch64-linux|x86_64-linux [-p PACKAGE] [-- CARGO-ARGS...]
+#        (default package: oleostrut; CARGO-ARGS go to cargo zigbuild, e.g. the FMI 3.0 build's
+#        -- --no-default-features --features fmi3, with CARGO_TARGET_DIR=target/fmi3)
 #        scripts/cross.sh --available win64|darwin64      exit 0 when the rustup targets are there,
 #                                                         else print why not and exit 1
 # A platform whose rustup target is missing and cannot be added is refused with a plain message
@@ -19,7 +24,9 @@ targets_of() {
     case "$1" in
     win64) echo x86_64-pc-windows-gnu ;;
     darwin64) echo x86_64-apple-darwin aarch64-apple-darwin ;;
-    *) die "unknown platform $1 (win64 or darwin64)" ;;
+    aarch64-linux) echo aarch64-unknown-linux-gnu ;;
+    x86_64-linux) echo x86_64-unknown-linux-gnu ;;
+    *) die "unknown platform $1 (win64, darwin64, aarch64-linux or x86_64-linux)" ;;
     esac
 }
 
@@ -42,6 +49,10 @@ fi
 platform="${1:?usage: cross.sh win64|darwin64 [-p PACKAGE]}"
 package=oleostrut
 [ "${2:-}" != -p ] || package="${3:?-p needs a package}"
+cargo_args=()
+for ((i = 2; i <= $#; i++)); do
+    [ "${!i}" = -- ] && cargo_args=("${@:i+1}") && break
+done
 bash scripts/setup.sh --targets >&2 || true
 missing="$(missing_targets "$platform")"
 if [ -n "$missing" ]; then
@@ -65,7 +76,7 @@ win64)
     t=x86_64-pc-windows-gnu
     say "cargo zigbuild --release -p $package --target $t"
     env "BINDGEN_EXTRA_CLANG_ARGS_$t=-isystem $resource -isystem $zig_lib/libc/include/any-windows-any" \
-        cargo zigbuild --release -p "$package" --target "$t" >&2
+        cargo zigbuild --release -p "$package" --target "$t" "${cargo_args[@]}" >&2
     lib="$target_dir/$t/release/$name.dll"
     ;;
 darwin64)
@@ -80,14 +91,25 @@ darwin64)
         say "cargo zigbuild --release -p $package --target $t (MACOSX_DEPLOYMENT_TARGET=$min)"
         env "MACOSX_DEPLOYMENT_TARGET=$min" \
             "BINDGEN_EXTRA_CLANG_ARGS_$t=-isystem $resource -isystem $zig_lib/libc/include/any-darwin-any" \
-            cargo zigbuild --release -p "$package" --target "$t" >&2
+            cargo zigbuild --release -p "$package" --target "$t" "${cargo_args[@]}" >&2
         slices+=("$target_dir/$t/release/lib$name.dylib")
     done
     lib="$target_dir/darwin64/lib$name.dylib"
     mkdir -p "$(dirname "$lib")"
     "$lipo" -create "${slices[@]}" -output "$lib"
     ;;
-*) die "unknown platform $platform (win64 or darwin64)" ;;
+aarch64-linux | x86_64-linux)
+    # glibc 2.17 as portable.sh. bindgen reads the FMI headers (stddef, stdint, stdlib: type
+    # definitions only, the same for every LP64 glibc) with the build host's C headers, as
+    # portable.sh does; zig's generic glibc headers do not parse without zig's own defines.
+    t="${platform%-linux}-unknown-linux-gnu"
+    multiarch="/usr/include/$(gcc -print-multiarch 2>/dev/null || echo x86_64-linux-gnu)"
+    say "cargo zigbuild --release -p $package --target $t.2.17 ${cargo_args[*]}"
+    env "BINDGEN_EXTRA_CLANG_ARGS_$t=-isystem $resource -isystem $multiarch -isystem /usr/include" \
+        cargo zigbuild --release -p "$package" --target "$t.2.17" "${cargo_args[@]}" >&2
+    lib="$target_dir/$t/release/lib$name.so"
+    ;;
+*) die "unknown platform $platform (win64, darwin64, aarch64-linux or x86_64-linux)" ;;
 esac
 [ -f "$lib" ] || die "cargo zigbuild did not produce $lib"
 echo "$lib"

@@ -12,7 +12,7 @@
 #   - with --mutants: cargo-mutants, pinned, into $TOOLS (scripts/mutants.sh).
 # $TOOLS (scripts/lib.sh) is a per-user cache outside the checkout, so that a fresh clone on a
 # machine that built them once does not build them again; each is rebuilt when its pin changes.
-# Usage: setup.sh [--system | --python | --targets | --wine | --importers | --mutants]
+# Usage: setup.sh [--system | --python | --targets | --wine | --qemu | --importers | --mutants]
 #        (default: system, python, targets)
 # Idempotent and quiet: a second run does no network access and takes well under a second.
 set -euo pipefail
@@ -21,8 +21,8 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 mode="${1:-all}"
 case "$mode" in
-all | --system | --python | --targets | --wine | --importers | --mutants) ;;
-*) die "usage: setup.sh [--system | --python | --targets | --wine | --importers | --mutants]" ;;
+all | --system | --python | --targets | --wine | --qemu | --importers | --mutants) ;;
+*) die "usage: setup.sh [--system | --python | --targets | --wine | --qemu | --importers | --mutants]" ;;
 esac
 
 # The rustup targets of win64 and darwin64 (idempotent: only the missing ones are added). A
@@ -30,7 +30,8 @@ esac
 setup_targets() {
     local t installed
     installed="$(rustup target list --installed 2>/dev/null)" || die "rustup not found (the cross targets need it)"
-    for t in x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin; do
+    # aarch64-unknown-linux-gnu: the aarch64-linux binary of the FMI 3.0 archive (§20.5).
+    for t in x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin aarch64-unknown-linux-gnu; do
         grep -qx "$t" <<<"$installed" && continue
         say "rustup target add $t"
         rustup target add "$t" >/dev/null 2>&1 || echo "warning: rustup target add $t failed" >&2
@@ -42,6 +43,13 @@ setup_targets() {
 
 setup_wine() {
     command -v wine64 >/dev/null 2>&1 || [ -x /usr/lib/wine/wine64 ] || apt_install wine64
+}
+
+# qemu-aarch64 (user mode) and the arm64 glibc and libgcc_s it loads the aarch64-linux binary and
+# its test runner with (scripts/aarch64.sh: qemu-aarch64 -L /usr/aarch64-linux-gnu).
+setup_qemu() {
+    command -v qemu-aarch64 >/dev/null 2>&1 && [ -f /usr/aarch64-linux-gnu/lib/libgcc_s.so.1 ] ||
+        apt_install qemu-user libc6-arm64-cross libgcc-s1-arm64-cross
 }
 
 # A tool from crates.io, pinned, built once into $TOOLS (its stamp names the version).
@@ -113,6 +121,7 @@ setup_python() {
 case "$mode" in
 --targets) setup_targets ;;
 --wine) setup_wine ;;
+--qemu) setup_qemu ;;
 --importers) cargo_tool fmi-sim "$FMI_SIM_VERSION" ;;
 --mutants) cargo_tool cargo-mutants "$MUTANTS_VERSION" ;;
 *)

@@ -25,3 +25,21 @@ pub use fmi2_export as fmi2;
 // build.rs generated. Without the `export` feature the crate is a plain library.
 #[cfg(feature = "export")]
 fmi2_export::export_fmi2!(strut::fmu::StrutFmu<strut::fmu::Built>);
+
+// The FMI 3.0 C API (docs/oleostrut.md §20): a build of its own, since both layers embed their
+// model description in the same link section and each library exports one standard's functions.
+#[cfg(all(feature = "fmi3", feature = "export"))]
+compile_error!("features `fmi3` and `export` exclude each other: build with --no-default-features --features fmi3");
+#[cfg(all(feature = "fmi3", feature = "integer-enums"))]
+compile_error!("the FMI 3.0 library has FMI 3.0 enumerations: `integer-enums` is for FMI 2.0 (Ecos)");
+#[cfg(feature = "fmi3")]
+mod generated3 {
+    include!(concat!(env!("OUT_DIR"), "/model_description3.rs"));
+}
+#[cfg(feature = "fmi3")]
+pub use generated3::INSTANTIATION_TOKEN;
+#[cfg(feature = "fmi3")]
+fmi3_export::export_fmi3!(
+    strut::fmu::StrutFmu<strut::fmu::Built>,
+    crate::INSTANTIATION_TOKEN
+);

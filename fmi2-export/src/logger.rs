@@ -1,6 +1,12 @@
 //! Messages to the importer through its `fmi2CallbackLogger`, filtered by log category.
+//!
+//! Another standard's layer over this one (fmi3-export wraps this layer's instances) routes the
+//! messages to its own master's callback through a [`Sink`], given with [`with_sink`] around
+//! the instantiation: the same filtering, the same messages, another C signature.
 
-use std::ffi::{c_char, CString};
+use std::cell::RefCell;
+use std::ffi::{c_char, CStr, CString};
+use std::rc::Rc;
 
 use super::sys;
 
@@ -8,10 +14,29 @@ use super::sys;
 pub use model_description::log_category::{ALL, DISCARD, ERROR, EVENTS, FATAL, WARNING};
 pub const REQUIRED_CATEGORIES: [&str; 6] = [EVENTS, WARNING, DISCARD, ERROR, FATAL, ALL];
 
+/// Where the messages of a [`Logger`] go other than to an `fmi2CallbackLogger`: called with the
+/// status, the category and the message (statuses numbered as fmi2Status; fmi3Status numbers
+/// its five the same).
+pub type Sink = Rc<dyn Fn(sys::fmi2Status, &CStr, &CStr)>;
+
+thread_local! {
+    /// The sink the next [`Logger::new`] on this thread takes instead of its callback.
+    static NEXT_SINK: RefCell<Option<Sink>> = const { RefCell::new(None) };
+}
+
+/// Runs `body` (an instantiation) so that the [`Logger`] it creates sends to `sink`.
+pub fn with_sink<R>(sink: Sink, body: impl FnOnce() -> R) -> R {
+    NEXT_SINK.with(|next| *next.borrow_mut() = Some(sink));
+    let result = body();
+    NEXT_SINK.with(|next| next.borrow_mut().take());
+    result
+}
+
 /// The importer's logger, the instance name and the enabled categories.
 pub struct Logger {
     callback: sys::fmi2CallbackLogger,
     environment: sys::fmi2ComponentEnvironment,
+    sink: Option<Sink>,
     instance_name: CString,
     categories: Vec<(CString, bool)>,
 }
@@ -41,6 +66,7 @@ impl Logger {
         Logger {
             callback,
             environment,
+            sink: NEXT_SINK.with(|next| next.borrow_mut().take()),
             instance_name: c_string(instance_name),
             categories,
         }
@@ -78,7 +104,13 @@ impl Logger {
 
     /// Sends `message` as `("%s", message)`, so that `%` in it is never interpreted.
     pub fn log(&self, status: sys::fmi2Status, category: &str, message: &str) {
-        let (Some(callback), Some(category)) = (self.callback, self.enabled(category)) else {
+        let Some(category) = self.enabled(category) else {
+            return;
+        };
+        if let Some(sink) = &self.sink {
+            return sink(status, category, &c_string(message));
+        }
+        let Some(callback) = self.callback else {
             return;
         };
         let message = c_string(message);

@@ -8,7 +8,7 @@ use std::fmt;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use object::{BinaryFormat, Object, ObjectSection};
+use object::{Architecture, BinaryFormat, Object, ObjectSection};
 
 /// The link section, as named by `fmi2_export::embedded` (not a dependency: the packager links
 /// no FMI layer). ELF and PE (at most 8 bytes there).
@@ -17,7 +17,8 @@ pub const SECTION: &str = ".fmi_xml";
 pub const MACHO_SEGMENT: &str = "__DATA";
 pub const MACHO_SECTION: &str = "__fmi_xml";
 
-/// An FMI 2.0 platform folder (`binaries/<platform>/`).
+/// A platform folder (`binaries/<platform>/`): the FMI 2.0 folders, and the FMI 3.0 platform
+/// tuples `<arch>-<sys>` (FMI 3.0 §2.5.1.4), one architecture each (no universal binary).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Platform {
     Linux32,
@@ -26,17 +27,46 @@ pub enum Platform {
     Win64,
     Darwin32,
     Darwin64,
+    X86_64Linux,
+    Aarch64Linux,
+    X86_64Windows,
+    X86_64Darwin,
+    Aarch64Darwin,
 }
 
 impl Platform {
-    pub const ALL: [Platform; 6] = [
+    pub const ALL: [Platform; 11] = [
         Platform::Linux64,
         Platform::Win64,
         Platform::Darwin64,
         Platform::Linux32,
         Platform::Win32,
         Platform::Darwin32,
+        Platform::X86_64Linux,
+        Platform::Aarch64Linux,
+        Platform::X86_64Windows,
+        Platform::X86_64Darwin,
+        Platform::Aarch64Darwin,
     ];
+
+    /// The FMI version whose archives have this folder: "2.0" or "3.0".
+    pub fn fmi_version(self) -> &'static str {
+        match self.architecture() {
+            Some(_) => "3.0",
+            None => "2.0",
+        }
+    }
+
+    /// The one architecture of an FMI 3.0 tuple (FMI 2.0 folders name only the word size).
+    fn architecture(self) -> Option<Architecture> {
+        match self {
+            Platform::X86_64Linux | Platform::X86_64Windows | Platform::X86_64Darwin => {
+                Some(Architecture::X86_64)
+            }
+            Platform::Aarch64Linux | Platform::Aarch64Darwin => Some(Architecture::Aarch64),
+            _ => None,
+        }
+    }
 
     /// The platform of the host the packager was built for (what `--library` means).
     pub const HOST: Platform = if cfg!(target_os = "macos") {
@@ -66,6 +96,11 @@ impl Platform {
             Platform::Win64 => "win64",
             Platform::Darwin32 => "darwin32",
             Platform::Darwin64 => "darwin64",
+            Platform::X86_64Linux => "x86_64-linux",
+            Platform::Aarch64Linux => "aarch64-linux",
+            Platform::X86_64Windows => "x86_64-windows",
+            Platform::X86_64Darwin => "x86_64-darwin",
+            Platform::Aarch64Darwin => "aarch64-darwin",
         }
     }
 
@@ -85,15 +120,17 @@ impl Platform {
     fn format(self) -> BinaryFormat {
         match self {
             Platform::Linux32 | Platform::Linux64 => BinaryFormat::Elf,
-            Platform::Win32 | Platform::Win64 => BinaryFormat::Pe,
+            Platform::X86_64Linux | Platform::Aarch64Linux => BinaryFormat::Elf,
+            Platform::Win32 | Platform::Win64 | Platform::X86_64Windows => BinaryFormat::Pe,
             Platform::Darwin32 | Platform::Darwin64 => BinaryFormat::MachO,
+            Platform::X86_64Darwin | Platform::Aarch64Darwin => BinaryFormat::MachO,
         }
     }
 
     fn is_64(self) -> bool {
-        matches!(
+        !matches!(
             self,
-            Platform::Linux64 | Platform::Win64 | Platform::Darwin64
+            Platform::Linux32 | Platform::Win32 | Platform::Darwin32
         )
     }
 
@@ -118,6 +155,8 @@ pub struct Library {
     pub xml: String,
     format: BinaryFormat,
     is_64: bool,
+    /// `None` for a universal Mach-O file (several).
+    architecture: Option<Architecture>,
 }
 
 fn format_name(format: BinaryFormat) -> &'static str {
@@ -136,17 +175,28 @@ impl Library {
             .map_err(|e| format!("cannot read the model library {}: {e}", path.display()))?;
         let (xml, format, is_64) =
             embedded_xml(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        let architecture = object::File::parse(&*bytes).ok().map(|f| f.architecture());
         Ok(Library {
             path: path.to_owned(),
             bytes,
             xml,
             format,
             is_64,
+            architecture,
         })
     }
 
     /// Refuses a library that an importer on `platform` could not load.
     pub fn check_platform(&self, platform: Platform) -> Result<(), String> {
+        if let Some(wanted) = platform.architecture().filter(|&a| self.architecture != Some(a)) {
+            return Err(format!(
+                "{} is a {} library, not one for {platform} ({wanted:?}; FMI 3.0 has one \
+                 folder per architecture, so no universal binary)",
+                self.path.display(),
+                self.architecture
+                    .map_or("universal".to_owned(), |a| format!("{a:?}")),
+            ));
+        }
         if self.format == platform.format() && self.is_64 == platform.is_64() {
             return Ok(());
         }
@@ -271,6 +321,16 @@ mod tests {
             Platform::Darwin64.archive_path("M"),
             "binaries/darwin64/M.dylib"
         );
+        assert_eq!(
+            Platform::Aarch64Linux.archive_path("M"),
+            "binaries/aarch64-linux/M.so"
+        );
+        assert_eq!(
+            Platform::X86_64Windows.archive_path("M"),
+            "binaries/x86_64-windows/M.dll"
+        );
+        assert_eq!(Platform::Aarch64Darwin.fmi_version(), "3.0");
+        assert_eq!(Platform::Win64.fmi_version(), "2.0");
     }
 
     #[test]

@@ -46,7 +46,14 @@ fn common_description(
             ));
         }
     }
-    let md = model_description::xml::parse(&first.xml).map_err(|e| {
+    // FMI 3.0 libraries (fmi3_export::export_fmi3!) carry an FMI 3.0 description in the same
+    // section; the page is rendered from its FMI 2.0 view (model_description::xml3).
+    let parsed = if first.xml.contains("fmiVersion=\"3.0\"") {
+        model_description::xml3::parse(&first.xml).map(|md| md.fmi2_view())
+    } else {
+        model_description::xml::parse(&first.xml)
+    };
+    let md = parsed.map_err(|e| {
         format!(
             "{}: the embedded modelDescription.xml does not parse: {e}",
             first.path.display()
@@ -65,7 +72,7 @@ fn common_description(
         })?;
     if md.guid.trim().is_empty() {
         return Err(format!(
-            "{}: the embedded modelDescription.xml has no GUID",
+            "{}: the embedded modelDescription.xml has no GUID (instantiationToken)",
             first.path.display()
         ));
     }
@@ -85,6 +92,16 @@ pub fn fmu_entries(
     }
     let (md, identifier) = common_description(&libraries)?;
     for (platform, library) in &libraries {
+        if platform.fmi_version() != md.fmi_version {
+            return Err(format!(
+                "binaries/{platform} is a folder of FMI {} archives, but {} carries an FMI {} \
+                 model description (FMI 2.0: linux64, win64, darwin64; FMI 3.0: x86_64-linux, \
+                 aarch64-linux, x86_64-windows, x86_64-darwin, aarch64-darwin)",
+                platform.fmi_version(),
+                library.path.display(),
+                md.fmi_version
+            ));
+        }
         library.check_platform(*platform)?;
     }
     let xml = libraries[0].1.xml.clone();
@@ -93,6 +110,17 @@ pub fn fmu_entries(
         Entry::file("modelDescription.xml", xml),
         Entry::file("documentation/index.html", html),
     ];
+    // FMI 3.0 §2.5.1.2: the licences of the FMU go to documentation/licenses/, entry point
+    // license.{txt,html,spdx}; FMI 2.0 has no such folder.
+    if md.fmi_version == "3.0" {
+        if let Some(license) = md.license.as_deref() {
+            let text = format!(
+                "{} is licensed under {license} (SPDX license expression).\n",
+                md.model_name
+            );
+            entries.push(Entry::file("documentation/licenses/license.txt", text));
+        }
+    }
     for (platform, library) in libraries {
         entries.push(Entry::executable(
             &platform.archive_path(&identifier),

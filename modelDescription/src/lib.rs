@@ -4,6 +4,7 @@
 //! the FMU binary (value-reference lookup, causality checks, start values) and, with the `xml`
 //! feature, the generated `modelDescription.xml` and its GUID, so the two cannot drift apart.
 
+pub mod fmi3;
 mod parameter;
 mod table;
 pub use parameter::*;
@@ -11,3 +12,5 @@ pub use table::*;
 
 #[cfg(feature = "xml")]
 pub mod xml;
+#[cfg(feature = "xml")]
+pub mod xml3;
