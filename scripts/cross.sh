@@ -100,12 +100,15 @@ darwin64)
     ;;
 aarch64-linux | x86_64-linux)
     # glibc 2.17 as portable.sh. bindgen reads the FMI headers (stddef, stdint, stdlib: type
-    # definitions only, the same for every LP64 glibc) with the build host's C headers, as
-    # portable.sh does; zig's generic glibc headers do not parse without zig's own defines.
-    t="${platform%-linux}-unknown-linux-gnu"
+    # definitions only): x86_64 with the build host's C headers, as portable.sh does; aarch64
+    # with zig's glibc headers for it, in the order zig cc searches them.
+    t="${platform%-linux}-unknown-linux-gnu" inc="$zig_lib/libc/include"
     multiarch="/usr/include/$(gcc -print-multiarch 2>/dev/null || echo x86_64-linux-gnu)"
+    headers="-isystem $multiarch -isystem /usr/include"
+    [ "$platform" = x86_64-linux ] ||
+        headers="-isystem $inc/aarch64-linux-gnu -isystem $inc/generic-glibc -isystem $inc/aarch64-linux-any -isystem $inc/any-linux-any"
     say "cargo zigbuild --release -p $package --target $t.2.17 ${cargo_args[*]}"
-    env "BINDGEN_EXTRA_CLANG_ARGS_$t=-isystem $resource -isystem $multiarch -isystem /usr/include" \
+    env "BINDGEN_EXTRA_CLANG_ARGS_$t=-isystem $resource $headers" \
         cargo zigbuild --release -p "$package" --target "$t.2.17" "${cargo_args[@]}" >&2
     lib="$target_dir/$t/release/lib$name.so"
     ;;

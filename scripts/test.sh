@@ -18,6 +18,8 @@ bash scripts/lint.sh || failed+=("lint")
 # physics tests (energy balance at tolerance 1e-10) run many times faster than in debug.
 built=yes
 bash scripts/build-fmu.sh || { built=no; failed+=("build-fmu"); }
+# The FMI 3.0 archive (docs/oleostrut.md §20), for tests/python/test_fmi3.py and scripts/aarch64.sh.
+bash scripts/build-fmu3.sh || { built=no; failed+=("build-fmu3"); }
 
 say "cargo test --workspace --release"
 cargo test --workspace --release || failed+=("cargo test")
@@ -37,6 +39,10 @@ if [ "$built" = yes ]; then
     rc=0
     bash scripts/windows.sh || rc=$?
     [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || failed+=("windows")
+    say "aarch64: the FMI 3.0 aarch64-linux binary under qemu-user (landing, bump, state equal to x86_64)"
+    rc=0
+    bash scripts/aarch64.sh || rc=$?
+    [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || failed+=("aarch64")
     say "memory: the FMPy tests and a fuzz run under valgrind"
     bash scripts/memcheck.sh || failed+=("memcheck")
     say "co-simulation: scripts/cosim.sh --test"

@@ -41,6 +41,15 @@ pub struct Logger {
     categories: Vec<(CString, bool)>,
 }
 
+/// The message of a caught panic, for the log.
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    match (payload.downcast_ref::<&str>(), payload.downcast_ref::<String>()) {
+        (Some(s), _) => (*s).to_owned(),
+        (_, Some(s)) => s.clone(),
+        _ => "unknown panic".to_owned(),
+    }
+}
+
 /// Turns arbitrary text into a C string, replacing interior NUL bytes.
 pub fn c_string(text: &str) -> CString {
     CString::new(text.replace('\0', "\u{FFFD}")).expect("NUL bytes were replaced")

@@ -13,7 +13,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 use std::rc::Rc;
 
-use fmi2_export::logger::{self, Logger, Sink};
+use fmi2_export::logger::{self, panic_message, Logger, Sink};
 use fmi2_export::{api as v2, sys as f2, FmuModel};
 use model_description::{Kind, Variable};
 
@@ -42,14 +42,6 @@ pub struct Instance {
     time: f64,
     /// A panic in this layer: only fmi3FreeInstance is accepted.
     fatal: bool,
-}
-
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".to_string())
 }
 
 /// The FMI 3.0 names of what the inner layer's messages name in FMI 2.0 terms (the function
@@ -119,20 +111,20 @@ unsafe fn call(
         ));
         return FATAL;
     }
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
-        Ok(Ok(status)) => status,
-        Ok(Err(message)) => {
-            inst.logger.error(&format!("{function}: {message}"));
-            ERROR
-        }
+    // A refusal is logged as an error; a panic (of this layer: the inner one has its own
+    // guard) makes the instance Fatal.
+    let refused = match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
+        Ok(Ok(status)) => return status,
+        Ok(Err(message)) => message,
         Err(payload) => {
             inst.fatal = true;
-            let message = panic_message(&*payload);
-            inst.logger
-                .fatal(&format!("{function}: internal error: {message}"));
-            FATAL
+            let text = format!("{function}: internal error: {}", panic_message(&*payload));
+            inst.logger.fatal(&text);
+            return FATAL;
         }
-    }
+    };
+    inst.logger.error(&format!("{function}: {refused}"));
+    ERROR
 }
 
 /// The inner layer's status in FMI 3.0 numbers (the same five; Pending is never returned).
@@ -450,6 +442,9 @@ pub unsafe fn get_float64<M: FmuModel + Clone>(
         if status != f2::fmi2Status_fmi2OK {
             return Ok(from2(status));
         }
+        if n_refs == 0 {
+            return Ok(OK);
+        }
         let out = std::slice::from_raw_parts_mut(values, n_refs);
         out.fill(inst.time);
         for (slot, x) in slots.into_iter().zip(got) {
@@ -501,6 +496,31 @@ fn check_integer_access<M: FmuModel>(refs: &[u32], enumerations: bool) -> Result
     Ok(())
 }
 
+/// Reads `n` values through an FMI 2.0 getter of another C type `W` and converts them into
+/// `values` (left alone unless the getter succeeds).
+///
+/// # Safety
+/// `values` null or `n` writable elements.
+unsafe fn converted<W: Default + Clone, T>(
+    values: *mut T,
+    n: usize,
+    convert: impl Fn(W) -> T,
+    get: impl FnOnce(*mut W) -> f2::fmi2Status,
+) -> CallResult {
+    if values.is_null() && n > 0 {
+        return Err("values must not be NULL".into());
+    }
+    let mut got = vec![W::default(); n];
+    let status = get(got.as_mut_ptr());
+    if status == f2::fmi2Status_fmi2OK && n > 0 {
+        let out = std::slice::from_raw_parts_mut(values, n);
+        for (slot, x) in out.iter_mut().zip(got) {
+            *slot = convert(x);
+        }
+    }
+    Ok(from2(status))
+}
+
 /// fmi3GetInt32 (the Integer variables) and fmi3GetInt64 (the enumerations: FMI 3.0 reads and
 /// writes an Enumeration variable as Int64); `enumerations` says which.
 ///
@@ -517,18 +537,9 @@ pub unsafe fn get_integers<M: FmuModel + Clone, T: From<i32> + Copy>(
     call(instance, function, |inst| {
         check_sizes(n_refs, n_values)?;
         check_integer_access::<M>(slice(vr, n_refs)?, enumerations)?;
-        if values.is_null() && n_refs > 0 {
-            return Err("values must not be NULL".into());
-        }
-        let mut got = vec![0i32; n_refs];
-        let status = v2::get_integer::<M>(inst.inner, vr, n_refs, got.as_mut_ptr());
-        if status == f2::fmi2Status_fmi2OK {
-            let out = std::slice::from_raw_parts_mut(values, n_refs);
-            for (slot, x) in out.iter_mut().zip(got) {
-                *slot = T::from(x);
-            }
-        }
-        Ok(from2(status))
+        converted(values, n_refs, T::from, |got| {
+            v2::get_integer::<M>(inst.inner, vr, n_refs, got)
+        })
     })
 }
 
@@ -574,18 +585,9 @@ pub unsafe fn get_boolean<M: FmuModel + Clone>(
 ) -> fmi3Status {
     call(instance, "fmi3GetBoolean", |inst| {
         check_sizes(n_refs, n_values)?;
-        if values.is_null() && n_refs > 0 {
-            return Err("values must not be NULL".into());
-        }
-        let mut got = vec![0; n_refs];
-        let status = v2::get_boolean::<M>(inst.inner, vr, n_refs, got.as_mut_ptr());
-        if status == f2::fmi2Status_fmi2OK {
-            let out = std::slice::from_raw_parts_mut(values, n_refs);
-            for (slot, x) in out.iter_mut().zip(got) {
-                *slot = x != 0;
-            }
-        }
-        Ok(from2(status))
+        converted(values, n_refs, |x: f2::fmi2Boolean| x != 0, |got| {
+            v2::get_boolean::<M>(inst.inner, vr, n_refs, got)
+        })
     })
 }
 

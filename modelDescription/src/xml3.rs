@@ -116,6 +116,8 @@ pub struct Float64Type {
     pub quantity: Option<String>,
     #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
+    #[serde(rename = "@displayUnit", default, skip_serializing_if = "Option::is_none")]
+    pub display_unit: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -160,8 +162,6 @@ pub struct Attributes {
     pub initial: Option<String>,
     #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
     pub declared_type: Option<String>,
-    #[serde(rename = "@displayUnit", default, skip_serializing_if = "Option::is_none")]
-    pub display_unit: Option<String>,
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<String>,
     #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
@@ -220,12 +220,15 @@ fn quantity(kg: i32, m: i32, s: i32) -> Option<&'static str> {
     })
 }
 
-/// The declared type of each unit: named after its quantity ("Dimensionless" for "1"; the
-/// unit's own name where the quantity has no common name).
-fn float64_types(units: &UnitDefinitions) -> Vec<Float64Type> {
-    units
-        .units
-        .iter()
+/// The declared types: one per unit, named after its quantity ("Dimensionless" for "1"; the
+/// unit's own name where the quantity has no common name), and one per unit and display unit
+/// that a variable uses, named `<quantity>.<display unit>` (for example "Pressure.MPa"). The
+/// display unit is the type's, not the variable's: FMI 3.0 allows either, and fmi-sim's schema
+/// reader (fmi-schema 0.8) refuses `displayUnit` on a Float64 variable (docs/oleostrut.md §20.2).
+fn float64_types(md: &xml::ModelDescription) -> Vec<Float64Type> {
+    let units = md.unit_definitions.iter().flat_map(|u| &u.units);
+    let mut types: Vec<Float64Type> = units
+        .clone()
         .map(|u| {
             let base = u.base_unit.clone().unwrap_or_default();
             let exponent = |e: Option<i32>| e.unwrap_or(0);
@@ -238,9 +241,30 @@ fn float64_types(units: &UnitDefinitions) -> Vec<Float64Type> {
                 },
                 quantity: quantity.map(str::to_owned),
                 unit: Some(u.name.clone()),
+                display_unit: None,
             }
         })
-        .collect()
+        .collect();
+    for v in &md.model_variables.variables {
+        let TypeElement::Real(r) = &v.kind else {
+            continue;
+        };
+        let (Some(unit), Some(display)) = (&r.unit, &r.display_unit) else {
+            continue;
+        };
+        let Some(base) = types.iter().find(|t| t.unit.as_ref() == Some(unit)) else {
+            continue;
+        };
+        let with_display = Float64Type {
+            name: format!("{}.{display}", base.name),
+            display_unit: Some(display.clone()),
+            ..base.clone()
+        };
+        if !types.contains(&with_display) {
+            types.push(with_display);
+        }
+    }
+    types
 }
 
 /// Floats as written in the FMI 2.0 description: its text is kept (the shortest round trip).
@@ -270,9 +294,8 @@ fn variable3(sv: &xml::ScalarVariable, types: &[Float64Type]) -> Variable3 {
         TypeElement::Real(r) => {
             a.declared_type = types
                 .iter()
-                .find(|t| t.unit == r.unit && r.unit.is_some())
+                .find(|t| t.unit == r.unit && r.unit.is_some() && t.display_unit == r.display_unit)
                 .map(|t| t.name.clone());
-            a.display_unit = r.display_unit.clone();
             (a.start, a.min, a.max) = (real_text(r.start), real_text(r.min), real_text(r.max));
             Variable3::Float64(a)
         }
@@ -336,7 +359,7 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription3, Strin
         can_return_early_after_intermediate_update: false,
         has_event_mode: false,
     };
-    let float64 = md.unit_definitions.as_ref().map(float64_types).unwrap_or_default();
+    let float64 = float64_types(&md);
     let enumerations = md.type_definitions.iter().flat_map(|t| &t.simple_types);
     let mut types: Vec<TypeDefinition3> = float64
         .iter()
@@ -473,7 +496,7 @@ impl ModelDescription3 {
         let unit_of = |declared: &Option<String>| {
             types.clone().find_map(|t| match t {
                 TypeDefinition3::Float64Type(f) if Some(&f.name) == declared.as_ref() => {
-                    f.unit.clone()
+                    Some((f.unit.clone(), f.display_unit.clone()))
                 }
                 _ => None,
             })
@@ -489,8 +512,8 @@ impl ModelDescription3 {
                 let a = v.attributes();
                 let kind = match v {
                     Variable3::Float64(_) => TypeElement::Real(xml::RealXml {
-                        unit: unit_of(&a.declared_type),
-                        display_unit: a.display_unit.clone(),
+                        unit: unit_of(&a.declared_type).and_then(|u| u.0),
+                        display_unit: unit_of(&a.declared_type).and_then(|u| u.1),
                         start: parse(&a.start),
                         min: parse(&a.min),
                         max: parse(&a.max),

@@ -20,11 +20,13 @@ ALLOWED_NEEDED = {
     "libpthread.so.0",
     "libgcc_s.so.1",
     "ld-linux-x86-64.so.2",
+    "ld-linux-aarch64.so.1",  # the aarch64-linux binary of the FMI 3.0 archive
 }
 
 DT_NEEDED, DT_STRTAB, DT_STRSZ, DT_VERNEED, DT_VERNEEDNUM = 1, 5, 10, 0x6FFFFFFE, 0x6FFFFFFF
 PT_LOAD, PT_DYNAMIC = 1, 2
 EM_X86_64 = 62
+EM_AARCH64 = 183
 
 
 class ElfError(ValueError):
@@ -113,8 +115,8 @@ def check(path: str, max_glibc=(2, 17)) -> list[str]:
     """Problems that keep the library from loading on a glibc-max_glibc Linux (empty if none)."""
     deps = dependencies(path)
     problems = []
-    if deps["machine"] != EM_X86_64:
-        problems.append(f"not an x86-64 binary (e_machine {deps['machine']})")
+    if deps["machine"] not in (EM_X86_64, EM_AARCH64):
+        problems.append(f"not an x86-64 or aarch64 binary (e_machine {deps['machine']})")
     extra = [n for n in deps["needed"] if n not in ALLOWED_NEEDED]
     if extra:
         problems.append(f"needs libraries beyond libc, libm, libdl, libpthread, libgcc_s: {extra}")
