@@ -31,7 +31,9 @@ fmi2_export::export_fmi2!(strut::fmu::StrutFmu<strut::fmu::Built>);
 #[cfg(all(feature = "fmi3", feature = "export"))]
 compile_error!("features `fmi3` and `export` exclude each other: build with --no-default-features --features fmi3");
 #[cfg(all(feature = "fmi3", feature = "integer-enums"))]
-compile_error!("the FMI 3.0 library has FMI 3.0 enumerations: `integer-enums` is for FMI 2.0 (Ecos)");
+compile_error!(
+    "the FMI 3.0 library has FMI 3.0 enumerations: `integer-enums` is for FMI 2.0 (Ecos)"
+);
 #[cfg(feature = "fmi3")]
 mod generated3 {
     include!(concat!(env!("OUT_DIR"), "/model_description3.rs"));

@@ -82,7 +82,14 @@ fn sink_of(
         // SAFETY: the master promised a valid callback for the lifetime of the instance; both
         // strings are NUL-terminated and outlive the call. fmi3Status numbers its five statuses
         // as fmi2Status does (OK..Fatal = 0..4).
-        unsafe { callback(environment, status as fmi3Status, category.as_ptr(), text.as_ptr()) }
+        unsafe {
+            callback(
+                environment,
+                status as fmi3Status,
+                category.as_ptr(),
+                text.as_ptr(),
+            )
+        }
     })
 }
 
@@ -149,7 +156,11 @@ impl Instance {
         self.mute.set(true);
         // SAFETY: `inner` is a live instance of the FMI 2.0 layer, `t` a valid out pointer.
         let status = unsafe {
-            v2::get_real_status::<M>(self.inner, f2::fmi2StatusKind_fmi2LastSuccessfulTime, &mut t)
+            v2::get_real_status::<M>(
+                self.inner,
+                f2::fmi2StatusKind_fmi2LastSuccessfulTime,
+                &mut t,
+            )
         };
         self.mute.set(false);
         if status == f2::fmi2Status_fmi2OK {
@@ -438,7 +449,8 @@ pub unsafe fn get_float64<M: FmuModel + Clone>(
             .map(|i| (refs[i], i))
             .unzip();
         let mut got = vec![0.0; model_refs.len()];
-        let status = v2::get_real::<M>(inst.inner, model_refs.as_ptr(), got.len(), got.as_mut_ptr());
+        let status =
+            v2::get_real::<M>(inst.inner, model_refs.as_ptr(), got.len(), got.as_mut_ptr());
         if status != f2::fmi2Status_fmi2OK {
             return Ok(from2(status));
         }
@@ -483,7 +495,10 @@ fn check_integer_access<M: FmuModel>(refs: &[u32], enumerations: bool) -> Result
         };
         let is_enumeration = matches!(v.kind, Kind::Enumeration { .. });
         if matches!(v.kind, Kind::Integer { .. }) && enumerations {
-            return Err(format!("{} is an Int32 variable: use fmi3GetInt32/fmi3SetInt32", v.name));
+            return Err(format!(
+                "{} is an Int32 variable: use fmi3GetInt32/fmi3SetInt32",
+                v.name
+            ));
         }
         if is_enumeration && !enumerations {
             return Err(format!(
@@ -568,7 +583,12 @@ pub unsafe fn set_integers<M: FmuModel + Clone, T: TryInto<i32> + Copy + std::fm
                     .map_err(|_| format!("{x} (value reference {r}) is not an item value"))
             })
             .collect::<Result<Vec<i32>, String>>()?;
-        Ok(from2(v2::set_integer::<M>(inst.inner, vr, n_refs, narrow.as_ptr())))
+        Ok(from2(v2::set_integer::<M>(
+            inst.inner,
+            vr,
+            n_refs,
+            narrow.as_ptr(),
+        )))
     })
 }
 
@@ -585,9 +605,12 @@ pub unsafe fn get_boolean<M: FmuModel + Clone>(
 ) -> fmi3Status {
     call(instance, "fmi3GetBoolean", |inst| {
         check_sizes(n_refs, n_values)?;
-        converted(values, n_refs, |x: f2::fmi2Boolean| x != 0, |got| {
-            v2::get_boolean::<M>(inst.inner, vr, n_refs, got)
-        })
+        converted(
+            values,
+            n_refs,
+            |x: f2::fmi2Boolean| x != 0,
+            |got| v2::get_boolean::<M>(inst.inner, vr, n_refs, got),
+        )
     })
 }
 
@@ -605,7 +628,12 @@ pub unsafe fn set_boolean<M: FmuModel + Clone>(
     call(instance, "fmi3SetBoolean", |inst| {
         check_sizes(n_refs, n_values)?;
         let wide: Vec<f2::fmi2Boolean> = slice(values, n_refs)?.iter().map(|&b| b as _).collect();
-        Ok(from2(v2::set_boolean::<M>(inst.inner, vr, n_refs, wide.as_ptr())))
+        Ok(from2(v2::set_boolean::<M>(
+            inst.inner,
+            vr,
+            n_refs,
+            wide.as_ptr(),
+        )))
     })
 }
 
@@ -676,9 +704,11 @@ pub unsafe fn do_step<M: FmuModel + Clone>(
             out.early_return.as_mut(),
             out.last_successful_time.as_mut(),
         ) else {
-            return Err("the out arguments eventHandlingNeeded, terminateSimulation, \
+            return Err(
+                "the out arguments eventHandlingNeeded, terminateSimulation, \
                         earlyReturn and lastSuccessfulTime must not be NULL"
-                .into());
+                    .into(),
+            );
         };
         let status = v2::do_step::<M>(inst.inner, current, h, no_set_prior as _);
         inst.refresh_time::<M>();
@@ -698,4 +728,39 @@ pub fn version() -> *const c_char {
 /// A null `fmi3FMUState` pointer type (FMI 2.0 and 3.0 states are both `void*`).
 pub fn state_ptr(state: *mut fmi3FMUState) -> *mut f2::fmi2FMUstate {
     state as *mut *mut c_void
+}
+
+#[cfg(test)]
+mod tests {
+    use super::in_fmi3_terms;
+
+    #[test]
+    fn inner_messages_name_the_fmi3_function() {
+        assert_eq!(
+            in_fmi3_terms(
+                "fmi2SetReal: cannot set fixed parameter x",
+                "fmi3SetFloat64"
+            ),
+            "fmi3SetFloat64: cannot set fixed parameter x"
+        );
+        assert_eq!(
+            in_fmi3_terms(
+                "fmi2DoStep: illegal call sequence in state StepFailed",
+                "fmi3DoStep"
+            ),
+            "fmi3DoStep: illegal call sequence in Step Mode after a discarded step"
+        );
+        assert_eq!(
+            in_fmi3_terms(
+                "fmi2DoStep: past the stopTime defined in fmi2SetupExperiment",
+                "fmi3DoStep"
+            ),
+            "fmi3DoStep: past the stopTime defined in fmi3EnterInitializationMode"
+        );
+        // The model's own messages (events) keep their text.
+        assert_eq!(
+            in_fmi3_terms("touchdown at t = 0: tyre in contact", "fmi3DoStep"),
+            "touchdown at t = 0: tyre in contact"
+        );
+    }
 }

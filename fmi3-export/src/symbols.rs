@@ -129,3 +129,36 @@ pub fn fmi3_retarget_export_list(file: &std::path::Path, fmi2_names: &[&str]) {
     std::fs::write(file, out)
         .unwrap_or_else(|e| panic!("cannot write the export list {}: {e}", file.display()));
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_fmi2_export_list_becomes_the_fmi3_one() {
+        let file = std::env::temp_dir().join(format!("fmi3-exports-{}.map", std::process::id()));
+        let fmi2 = ["fmi2GetReal", "fmi2GetRealStatus", "fmi2DoStep"];
+        let text = "{\n  global:\n    fmi2GetReal;\n    fmi2GetRealStatus;\n    fmi2DoStep;\n  \
+                    local:\n    callback_log;\n    *;\n};\n";
+        std::fs::write(&file, text).unwrap();
+        fmi3_retarget_export_list(&file, &fmi2);
+        let out = std::fs::read_to_string(&file).unwrap();
+        std::fs::remove_file(&file).unwrap();
+        assert!(!out.contains("fmi2"), "{out}");
+        for f in FMI3_FUNCTIONS {
+            assert_eq!(
+                out.matches(&format!("    {f};\n")).count(),
+                1,
+                "{f} in {out}"
+            );
+        }
+        assert!(
+            out.starts_with("{\n  global:\n    fmi3GetVersion;\n"),
+            "{out}"
+        );
+        assert!(
+            out.ends_with("  local:\n    callback_log;\n    *;\n};\n"),
+            "{out}"
+        );
+    }
+}

@@ -188,7 +188,10 @@ impl Library {
 
     /// Refuses a library that an importer on `platform` could not load.
     pub fn check_platform(&self, platform: Platform) -> Result<(), String> {
-        if let Some(wanted) = platform.architecture().filter(|&a| self.architecture != Some(a)) {
+        if let Some(wanted) = platform
+            .architecture()
+            .filter(|&a| self.architecture != Some(a))
+        {
             return Err(format!(
                 "{} is a {} library, not one for {platform} ({wanted:?}; FMI 3.0 has one \
                  folder per architecture, so no universal binary)",

@@ -33,29 +33,61 @@ pub struct ModelDescription3 {
     pub model_name: String,
     #[serde(rename = "@instantiationToken")]
     pub instantiation_token: String,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
     #[serde(rename = "@author", default, skip_serializing_if = "Option::is_none")]
     pub author: Option<String>,
     #[serde(rename = "@version", default, skip_serializing_if = "Option::is_none")]
     pub version: Option<String>,
-    #[serde(rename = "@copyright", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@copyright",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub copyright: Option<String>,
     #[serde(rename = "@license", default, skip_serializing_if = "Option::is_none")]
     pub license: Option<String>,
-    #[serde(rename = "@generationTool", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@generationTool",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub generation_tool: Option<String>,
-    #[serde(rename = "@variableNamingConvention", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@variableNamingConvention",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub variable_naming_convention: Option<String>,
     #[serde(rename = "CoSimulation")]
     pub co_simulation: CoSimulation3,
-    #[serde(rename = "UnitDefinitions", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "UnitDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub unit_definitions: Option<UnitDefinitions>,
-    #[serde(rename = "TypeDefinitions", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "TypeDefinitions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub type_definitions: Option<TypeDefinitions3>,
-    #[serde(rename = "LogCategories", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "LogCategories",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub log_categories: Option<LogCategories>,
-    #[serde(rename = "DefaultExperiment", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "DefaultExperiment",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub default_experiment: Option<DefaultExperiment>,
     #[serde(rename = "ModelVariables")]
     pub model_variables: ModelVariables3,
@@ -116,7 +148,11 @@ pub struct Float64Type {
     pub quantity: Option<String>,
     #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
-    #[serde(rename = "@displayUnit", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@displayUnit",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub display_unit: Option<String>,
 }
 
@@ -124,7 +160,11 @@ pub struct Float64Type {
 pub struct EnumerationType3 {
     #[serde(rename = "@name")]
     pub name: String,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
     #[serde(rename = "Item", default)]
     pub items: Vec<Item>,
@@ -152,15 +192,31 @@ pub struct Attributes {
     pub name: String,
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
-    #[serde(rename = "@description", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@description",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub description: Option<String>,
-    #[serde(rename = "@causality", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@causality",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub causality: Option<String>,
-    #[serde(rename = "@variability", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@variability",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub variability: Option<String>,
     #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
     pub initial: Option<String>,
-    #[serde(rename = "@declaredType", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@declaredType",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub declared_type: Option<String>,
     #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
     pub start: Option<String>,
@@ -194,7 +250,11 @@ pub struct ModelStructure3 {
 pub struct Unknown3 {
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
-    #[serde(rename = "@dependencies", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        rename = "@dependencies",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub dependencies: Option<String>,
 }
 
@@ -329,7 +389,10 @@ fn references(md: &xml::ModelDescription, unknowns: &Option<xml::Unknowns>) -> V
                 .map(vr)
                 .collect();
             refs.sort_unstable();
-            refs.iter().map(u32::to_string).collect::<Vec<_>>().join(" ")
+            refs.iter()
+                .map(u32::to_string)
+                .collect::<Vec<_>>()
+                .join(" ")
         });
         out.push(Unknown3 {
             value_reference: vr(u.index),
@@ -370,7 +433,11 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription3, Strin
         TypeDefinition3::EnumerationType(EnumerationType3 {
             name: t.name.clone(),
             description: t.description.clone(),
-            items: t.enumeration.as_ref().map(|e| e.items.clone()).unwrap_or_default(),
+            items: t
+                .enumeration
+                .as_ref()
+                .map(|e| e.items.clone())
+                .unwrap_or_default(),
         })
     }));
     let time = Variable3::Float64(Attributes {
@@ -379,11 +446,19 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription3, Strin
         description: Some("simulation time".into()),
         causality: Some("independent".into()),
         variability: Some("continuous".into()),
-        declared_type: float64.iter().find(|t| t.unit.as_deref() == Some("s")).map(|t| t.name.clone()),
+        declared_type: float64
+            .iter()
+            .find(|t| t.unit.as_deref() == Some("s"))
+            .map(|t| t.name.clone()),
         ..Attributes::default()
     });
     let variables = std::iter::once(time)
-        .chain(md.model_variables.variables.iter().map(|v| variable3(v, &float64)))
+        .chain(
+            md.model_variables
+                .variables
+                .iter()
+                .map(|v| variable3(v, &float64)),
+        )
         .collect();
     Ok(ModelDescription3 {
         fmi_version: "3.0".into(),
@@ -438,7 +513,10 @@ pub fn parse(text: &str) -> Result<ModelDescription3, String> {
     let md: ModelDescription3 =
         quick_xml::de::from_str(text).map_err(|e| format!("modelDescription.xml: {e}"))?;
     if md.fmi_version != "3.0" {
-        return Err(format!("fmiVersion is {:?}, expected \"3.0\"", md.fmi_version));
+        return Err(format!(
+            "fmiVersion is {:?}, expected \"3.0\"",
+            md.fmi_version
+        ));
     }
     Ok(md)
 }
@@ -463,9 +541,8 @@ pub fn generate(info: &ModelInfo, vars: &[Variable]) -> Result<xml::Generated, S
 /// modelDescription3.xml` (what `fmi3_export::export_fmi3!` embeds) and `$OUT_DIR/
 /// model_description3.rs` (`pub const INSTANTIATION_TOKEN`).
 pub fn write_build_outputs(info: &ModelInfo, vars: &[Variable], table_path: &str) {
-    let generated = generate(info, vars).unwrap_or_else(|e| {
-        panic!("\n\n{table_path}: no FMI 3.0 model description: {e}\n\n")
-    });
+    let generated = generate(info, vars)
+        .unwrap_or_else(|e| panic!("\n\n{table_path}: no FMI 3.0 model description: {e}\n\n"));
     let out_dir =
         std::path::PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     let rust = format!(

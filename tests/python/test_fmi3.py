@@ -16,7 +16,10 @@ docs/oleostrut.md §20), in FMPy and fmi-sim, against the FMI 2.0 archive OleoSt
 from __future__ import annotations
 
 import os
+import re
+import shutil
 import subprocess
+import zipfile
 from pathlib import Path
 
 import fmpy
@@ -241,3 +244,31 @@ def test_fmi_sim_runs_fmi3_to_the_end_with_ok_statuses(fmu3, tmp_path, landing3)
     diff = np.max(np.abs(ref["strut.force"][:n] - sim["strut.force"][:n]))
     print(f"fmi-sim vs FMPy, FMI 3.0: max |difference| {diff:.3e} N")
     assert diff <= 1e-9 * np.max(np.abs(ref["strut.force"]))
+
+
+FMI3_TUPLES = ("x86_64-linux", "aarch64-linux", "x86_64-windows", "x86_64-darwin", "aarch64-darwin")
+SUFFIX = {"linux": "so", "windows": "dll", "darwin": "dylib"}
+
+
+def test_archive_layout_and_linux_exports(fmu3, tmp_path):
+    """FMI 3.0 layout (§20.2, §20.5): one folder per platform tuple, the licence folder; each
+    Linux binary exports exactly the functions of fmi3-export/src/symbols.rs."""
+    names = set(zipfile.ZipFile(fmu3).namelist())
+    assert {"modelDescription.xml", "documentation/index.html"} <= names
+    assert "documentation/licenses/license.txt" in names
+    binaries = {n for n in names if n.startswith("binaries/")}
+    expected = {f"binaries/{t}/OleoStrut.{SUFFIX[t.split('-')[1]]}" for t in FMI3_TUPLES}
+    print(f"binaries: {sorted(binaries)}")
+    assert binaries <= expected
+    assert "binaries/x86_64-linux/OleoStrut.so" in binaries
+    listed = set(re.findall(r'"(fmi3\w+)"', (ROOT / "fmi3-export/src/symbols.rs").read_text()))
+    assert len(listed) == 75
+    nm = shutil.which("llvm-nm") or shutil.which("nm")
+    for name in sorted(n for n in binaries if n.endswith(".so")):
+        path = tmp_path / name.replace("/", "_")
+        path.write_bytes(zipfile.ZipFile(fmu3).read(name))
+        out = subprocess.run(
+            [nm, "-D", "--defined-only", str(path)], capture_output=True, text=True, check=True
+        ).stdout
+        exported = {line.split()[-1] for line in out.splitlines() if line.strip()}
+        assert exported == listed, (name, sorted(exported ^ listed)[:10])

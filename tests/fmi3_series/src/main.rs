@@ -132,7 +132,10 @@ impl<'a> Run<'a> {
             for (r, v) in floats {
                 ok("fmi3SetFloat64", (api.set_float64)(c, r, 1, v, 1))?;
             }
-            ok("fmi3EnterInitializationMode", (api.enter)(c, true, 1e-6, 0.0, true, stop))?;
+            ok(
+                "fmi3EnterInitializationMode",
+                (api.enter)(c, true, 1e-6, 0.0, true, stop),
+            )?;
             ok("fmi3ExitInitializationMode", (api.exit)(c))?;
             Ok(Run { api, c, case })
         }
@@ -160,7 +163,14 @@ impl<'a> Run<'a> {
                     (self.api.set_float64)(self.c, road_vr.as_ptr(), 2, [z, zd].as_ptr(), 2),
                 )?;
                 let status = (self.api.do_step)(
-                    self.c, t, STEP, false, &mut event, &mut terminate, &mut early, &mut last,
+                    self.c,
+                    t,
+                    STEP,
+                    false,
+                    &mut event,
+                    &mut terminate,
+                    &mut early,
+                    &mut last,
                 );
                 ok(
                     "fmi3GetFloat64",
@@ -193,13 +203,19 @@ impl<'a> Run<'a> {
             let mut state = std::ptr::null_mut();
             ok("fmi3GetFMUState", (self.api.get_state)(self.c, &mut state))?;
             let mut size = 0;
-            ok("fmi3SerializedFMUStateSize", (self.api.state_size)(self.c, state, &mut size))?;
+            ok(
+                "fmi3SerializedFMUStateSize",
+                (self.api.state_size)(self.c, state, &mut size),
+            )?;
             let mut bytes = vec![0u8; size];
             ok(
                 "fmi3SerializeFMUState",
                 (self.api.serialize)(self.c, state, bytes.as_mut_ptr(), size),
             )?;
-            ok("fmi3FreeFMUState", (self.api.free_state)(self.c, &mut state))?;
+            ok(
+                "fmi3FreeFMUState",
+                (self.api.free_state)(self.c, &mut state),
+            )?;
             Ok(bytes)
         }
     }
@@ -214,7 +230,10 @@ impl<'a> Run<'a> {
                 (self.api.deserialize)(self.c, bytes.as_ptr(), bytes.len(), &mut state),
             )?;
             ok("fmi3SetFMUState", (self.api.set_state)(self.c, state))?;
-            ok("fmi3FreeFMUState", (self.api.free_state)(self.c, &mut state))
+            ok(
+                "fmi3FreeFMUState",
+                (self.api.free_state)(self.c, &mut state),
+            )
         }
     }
 
@@ -236,7 +255,10 @@ fn semi_prepared_bump(t: f64) -> (f64, f64) {
     let on = t >= t0 && t < t0 + length / speed;
     let phase = w * (t - t0);
     match on {
-        true => (0.5 * height * (1.0 - phase.cos()), 0.5 * height * w * phase.sin()),
+        true => (
+            0.5 * height * (1.0 - phase.cos()),
+            0.5 * height * w * phase.sin(),
+        ),
         false => (0.0, 0.0),
     }
 }
@@ -249,7 +271,10 @@ fn series(api: &Fmi3, token: &CStr) -> Result<Vec<String>, String> {
     landing.finish()?;
 
     const STATIC: i64 = 2; // initial.condition: static equilibrium
-    let start = ([(vr::INITIAL_CONDITION, STATIC)], [(vr::LIFT_FRACTION, 0.0)]);
+    let start = (
+        [(vr::INITIAL_CONDITION, STATIC)],
+        [(vr::LIFT_FRACTION, 0.0)],
+    );
     let bump = Run::start(api, token, "bump", (&start.0, &start.1), 3.0)?;
     out.extend(bump.steps(0, 3000, &semi_prepared_bump)?);
     bump.finish()?;
@@ -294,12 +319,17 @@ fn compare(a: &str, b: &str) -> Result<(), String> {
     for case in ["landing", "bump", "restore"] {
         let pairs: Vec<_> = pa.iter().zip(&pb).filter(|(x, _)| x.0 == case).collect();
         let force = |bits: u64| f64::from_bits(bits);
-        let peak = pairs.iter().map(|(x, _)| force(x.2).abs()).fold(0.0, f64::max);
+        let peak = pairs
+            .iter()
+            .map(|(x, _)| force(x.2).abs())
+            .fold(0.0, f64::max);
         let mut identical = 0;
         let mut largest: f64 = 0.0;
         for (x, y) in &pairs {
             if (&x.0, &x.1, &x.3) != (&y.0, &y.1, &y.3) {
-                return Err(format!("{case}: {x:?} against {y:?}: another time or status"));
+                return Err(format!(
+                    "{case}: {x:?} against {y:?}: another time or status"
+                ));
             }
             identical += usize::from(x.2 == y.2);
             largest = largest.max((force(x.2) - force(y.2)).abs());
@@ -340,8 +370,7 @@ fn load_and_run(path: &str, token: &str) -> Result<(), String> {
     // SAFETY: each symbol has the standard's signature (the FMU checks it at compile time).
     macro_rules! get {
         ($name:literal) => {
-            unsafe { lib.get($name.as_bytes()) }
-                .map_err(|e| format!("{path}: no {}: {e}", $name))
+            unsafe { lib.get($name.as_bytes()) }.map_err(|e| format!("{path}: no {}: {e}", $name))
         };
     }
     let api = Fmi3 {
