@@ -8,7 +8,7 @@
 //! and the refusals of what the model does not have (docs/oleostrut.md §20).
 
 use std::cell::Cell;
-use std::ffi::{c_char, c_void, CStr, CString};
+use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 use std::rc::Rc;
@@ -723,11 +723,6 @@ pub unsafe fn do_step<M: FmuModel + Clone>(
 /// fmi3GetVersion.
 pub fn version() -> *const c_char {
     c"3.0".as_ptr()
-}
-
-/// A null `fmi3FMUState` pointer type (FMI 2.0 and 3.0 states are both `void*`).
-pub fn state_ptr(state: *mut fmi3FMUState) -> *mut f2::fmi2FMUstate {
-    state as *mut *mut c_void
 }
 
 #[cfg(test)]

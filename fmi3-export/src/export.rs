@@ -208,7 +208,7 @@ macro_rules! export_fmi3 {
 
             f!(fmi3GetFMUState: fmi3GetFMUStateTYPE(c: fmi3Instance, s: *mut fmi3FMUState)
                 -> fmi3Status {
-                api::forward(c, "fmi3GetFMUState", |i| v2::get_fmu_state::<Model>(i, api::state_ptr(s)))
+                api::forward(c, "fmi3GetFMUState", |i| v2::get_fmu_state::<Model>(i, s))
             });
             f!(fmi3SetFMUState: fmi3SetFMUStateTYPE(c: fmi3Instance, s: fmi3FMUState)
                 -> fmi3Status {
@@ -216,7 +216,7 @@ macro_rules! export_fmi3 {
             });
             f!(fmi3FreeFMUState: fmi3FreeFMUStateTYPE(c: fmi3Instance, s: *mut fmi3FMUState)
                 -> fmi3Status {
-                api::forward(c, "fmi3FreeFMUState", |i| v2::free_fmu_state::<Model>(i, api::state_ptr(s)))
+                api::forward(c, "fmi3FreeFMUState", |i| v2::free_fmu_state::<Model>(i, s))
             });
             f!(fmi3SerializedFMUStateSize: fmi3SerializedFMUStateSizeTYPE(c: fmi3Instance,
                 s: fmi3FMUState, size: *mut usize) -> fmi3Status {
@@ -231,7 +231,7 @@ macro_rules! export_fmi3 {
             f!(fmi3DeserializeFMUState: fmi3DeserializeFMUStateTYPE(c: fmi3Instance,
                 bytes: *const fmi3Byte, size: usize, s: *mut fmi3FMUState) -> fmi3Status {
                 api::forward(c, "fmi3DeserializeFMUState",
-                    |i| v2::deserialize_fmu_state::<Model>(i, bytes.cast(), size, api::state_ptr(s)))
+                    |i| v2::deserialize_fmu_state::<Model>(i, bytes.cast(), size, s))
             });
 
             f!(fmi3GetDirectionalDerivative: fmi3GetDirectionalDerivativeTYPE(c: fmi3Instance,

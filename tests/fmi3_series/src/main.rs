@@ -34,27 +34,29 @@ extern "C" fn log_message(
 }
 
 type Get<T> = unsafe extern "C" fn(Instance, *const u32, usize, *mut T, usize) -> Status;
+type LogMessage = Option<extern "C" fn(*mut c_void, Status, *const c_char, *const c_char)>;
+/// fmi3InstantiateCoSimulation.
+type Instantiate = unsafe extern "C" fn(
+    *const c_char,
+    *const c_char,
+    *const c_char,
+    bool,
+    bool,
+    bool,
+    bool,
+    *const u32,
+    usize,
+    *mut c_void,
+    LogMessage,
+    *const c_void,
+) -> Instance;
+/// Start values: enumerations (fmi3SetInt64) and Float64s.
+type Starts<'s> = (&'s [(u32, i64)], &'s [(u32, f64)]);
 type Set<T> = unsafe extern "C" fn(Instance, *const u32, usize, *const T, usize) -> Status;
 
 /// The FMI 3.0 functions the cases call (signatures of fmi3FunctionTypes.h).
 struct Fmi3<'a> {
-    instantiate: Symbol<
-        'a,
-        unsafe extern "C" fn(
-            *const c_char,
-            *const c_char,
-            *const c_char,
-            bool,
-            bool,
-            bool,
-            bool,
-            *const u32,
-            usize,
-            *mut c_void,
-            Option<extern "C" fn(*mut c_void, Status, *const c_char, *const c_char)>,
-            *const c_void,
-        ) -> Instance,
-    >,
+    instantiate: Symbol<'a, Instantiate>,
     enter: Symbol<'a, unsafe extern "C" fn(Instance, bool, f64, f64, bool, f64) -> Status>,
     exit: Symbol<'a, unsafe extern "C" fn(Instance) -> Status>,
     get_float64: Symbol<'a, Get<f64>>,
@@ -104,7 +106,7 @@ impl<'a> Run<'a> {
         api: &'a Fmi3<'a>,
         token: &CStr,
         case: &'static str,
-        (enumerations, floats): (&[(u32, i64)], &[(u32, f64)]),
+        (enumerations, floats): Starts,
         stop: f64,
     ) -> Result<Run<'a>, String> {
         // SAFETY: arguments as the standard prescribes; the strings outlive the calls.
