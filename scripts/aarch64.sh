@@ -15,11 +15,11 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cd "$ROOT"
 
+skip() { echo "SKIPPED: $*" >&2; exit 77; }
+fmu="${1:-$FMU3}"
+[ -f "$fmu" ] || die "no $fmu: build it with scripts/build-fmu3.sh"
 target_dir="${CARGO_TARGET_DIR:-$ROOT/target}"
 [[ "$target_dir" = /* ]] || target_dir="$ROOT/$target_dir"
-fmu="${1:-$target_dir/fmu/OleoStrut-fmi3.fmu}"
-skip() { echo "SKIPPED: $*" >&2; exit 77; }
-[ -f "$fmu" ] || die "no $fmu: run scripts/build-fmu3.sh first"
 reason="$(bash scripts/cross.sh --available aarch64-linux)" || skip "$reason"
 bash scripts/setup.sh --qemu || skip "qemu-user and the arm64 sysroot cannot be installed"
 sysroot=/usr/aarch64-linux-gnu

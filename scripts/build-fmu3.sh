@@ -15,10 +15,10 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 cd "$ROOT"
 
+fmu="$FMU3"
+features=(--no-default-features --features fmi3)
 base="${CARGO_TARGET_DIR:-$ROOT/target}"
 [[ "$base" = /* ]] || base="$ROOT/$base"
-fmu="$base/fmu/OleoStrut-fmi3.fmu"
-features=(--no-default-features --features fmi3)
 if ! command -v cargo >/dev/null 2>&1 || [ -n "$(missing_libclang)" ]; then
     bash "$ROOT/scripts/setup.sh" --system
 fi

@@ -5,6 +5,8 @@
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$ROOT/.venv"
 FMU="$ROOT/target/fmu/OleoStrut.fmu"
+# The FMI 3.0 archive of the same model (scripts/build-fmu3.sh, docs/oleostrut.md §20).
+FMU3="$ROOT/target/fmu/OleoStrut-fmi3.fmu"
 # Tools built from crates.io (fmi-sim, cargo-mutants; scripts/setup.sh): a per-user cache outside
 # the checkout, shared by every clone on the machine. Exported for the tests that run them.
 export OLEOSTRUT_TOOLS="${OLEOSTRUT_TOOLS:-${XDG_CACHE_HOME:-$HOME/.cache}/oleostrut/tools}"

@@ -24,8 +24,8 @@ use crate::{fmi3::time_value_reference, ModelInfo, Variable};
 pub const TOKEN_PLACEHOLDER: &str = "{00000000-0000-0000-0000-000000000000}";
 
 /// `fmiModelDescription` of FMI 3.0 (the Co-Simulation subset this layer uses).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename = "fmiModelDescription")]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "fmiModelDescription", default)]
 pub struct ModelDescription3 {
     #[serde(rename = "@fmiVersion")]
     pub fmi_version: String,
@@ -33,61 +33,32 @@ pub struct ModelDescription3 {
     pub model_name: String,
     #[serde(rename = "@instantiationToken")]
     pub instantiation_token: String,
-    #[serde(
-        rename = "@description",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@description", skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
-    #[serde(rename = "@author", default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "@author", skip_serializing_if = "Option::is_none")]
     pub author: Option<String>,
-    #[serde(rename = "@version", default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "@version", skip_serializing_if = "Option::is_none")]
     pub version: Option<String>,
-    #[serde(
-        rename = "@copyright",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@copyright", skip_serializing_if = "Option::is_none")]
     pub copyright: Option<String>,
-    #[serde(rename = "@license", default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "@license", skip_serializing_if = "Option::is_none")]
     pub license: Option<String>,
-    #[serde(
-        rename = "@generationTool",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@generationTool", skip_serializing_if = "Option::is_none")]
     pub generation_tool: Option<String>,
     #[serde(
         rename = "@variableNamingConvention",
-        default,
         skip_serializing_if = "Option::is_none"
     )]
     pub variable_naming_convention: Option<String>,
     #[serde(rename = "CoSimulation")]
     pub co_simulation: CoSimulation3,
-    #[serde(
-        rename = "UnitDefinitions",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "UnitDefinitions", skip_serializing_if = "Option::is_none")]
     pub unit_definitions: Option<UnitDefinitions>,
-    #[serde(
-        rename = "TypeDefinitions",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "TypeDefinitions", skip_serializing_if = "Option::is_none")]
     pub type_definitions: Option<TypeDefinitions3>,
-    #[serde(
-        rename = "LogCategories",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "LogCategories", skip_serializing_if = "Option::is_none")]
     pub log_categories: Option<LogCategories>,
-    #[serde(
-        rename = "DefaultExperiment",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "DefaultExperiment", skip_serializing_if = "Option::is_none")]
     pub default_experiment: Option<DefaultExperiment>,
     #[serde(rename = "ModelVariables")]
     pub model_variables: ModelVariables3,
@@ -97,39 +68,41 @@ pub struct ModelDescription3 {
 
 /// The Co-Simulation capabilities (FMI 3.0 §4.3.1); every flag is written, none left to a
 /// default, so that the description says what the FMU does.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct CoSimulation3 {
     #[serde(rename = "@modelIdentifier")]
     pub model_identifier: String,
-    #[serde(rename = "@needsExecutionTool", default)]
+    #[serde(rename = "@needsExecutionTool")]
     pub needs_execution_tool: bool,
-    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess", default)]
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
     pub can_be_instantiated_only_once_per_process: bool,
-    #[serde(rename = "@canGetAndSetFMUState", default)]
+    #[serde(rename = "@canGetAndSetFMUState")]
     pub can_get_and_set_fmu_state: bool,
-    #[serde(rename = "@canSerializeFMUState", default)]
+    #[serde(rename = "@canSerializeFMUState")]
     pub can_serialize_fmu_state: bool,
-    #[serde(rename = "@providesDirectionalDerivatives", default)]
+    #[serde(rename = "@providesDirectionalDerivatives")]
     pub provides_directional_derivatives: bool,
-    #[serde(rename = "@providesAdjointDerivatives", default)]
+    #[serde(rename = "@providesAdjointDerivatives")]
     pub provides_adjoint_derivatives: bool,
-    #[serde(rename = "@canHandleVariableCommunicationStepSize", default)]
+    #[serde(rename = "@canHandleVariableCommunicationStepSize")]
     pub can_handle_variable_communication_step_size: bool,
-    #[serde(rename = "@maxOutputDerivativeOrder", default)]
+    #[serde(rename = "@maxOutputDerivativeOrder")]
     pub max_output_derivative_order: u32,
-    #[serde(rename = "@providesIntermediateUpdate", default)]
+    #[serde(rename = "@providesIntermediateUpdate")]
     pub provides_intermediate_update: bool,
-    #[serde(rename = "@mightReturnEarlyFromDoStep", default)]
+    #[serde(rename = "@mightReturnEarlyFromDoStep")]
     pub might_return_early_from_do_step: bool,
-    #[serde(rename = "@canReturnEarlyAfterIntermediateUpdate", default)]
+    #[serde(rename = "@canReturnEarlyAfterIntermediateUpdate")]
     pub can_return_early_after_intermediate_update: bool,
-    #[serde(rename = "@hasEventMode", default)]
+    #[serde(rename = "@hasEventMode")]
     pub has_event_mode: bool,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct TypeDefinitions3 {
-    #[serde(rename = "$value", default)]
+    #[serde(rename = "$value")]
     pub types: Vec<TypeDefinition3>,
 }
 
@@ -140,39 +113,34 @@ pub enum TypeDefinition3 {
 }
 
 /// A unit and the physical quantity it measures.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Float64Type {
     #[serde(rename = "@name")]
     pub name: String,
-    #[serde(rename = "@quantity", default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "@quantity", skip_serializing_if = "Option::is_none")]
     pub quantity: Option<String>,
-    #[serde(rename = "@unit", default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "@unit", skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
-    #[serde(
-        rename = "@displayUnit",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@displayUnit", skip_serializing_if = "Option::is_none")]
     pub display_unit: Option<String>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct EnumerationType3 {
     #[serde(rename = "@name")]
     pub name: String,
-    #[serde(
-        rename = "@description",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@description", skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
-    #[serde(rename = "Item", default)]
+    #[serde(rename = "Item")]
     pub items: Vec<Item>,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct ModelVariables3 {
-    #[serde(rename = "$value", default)]
+    #[serde(rename = "$value")]
     pub variables: Vec<Variable3>,
 }
 
@@ -187,42 +155,27 @@ pub enum Variable3 {
 
 /// The attributes of a variable (those a type does not have are absent); values as written.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Attributes {
     #[serde(rename = "@name")]
     pub name: String,
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
-    #[serde(
-        rename = "@description",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@description", skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
-    #[serde(
-        rename = "@causality",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@causality", skip_serializing_if = "Option::is_none")]
     pub causality: Option<String>,
-    #[serde(
-        rename = "@variability",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@variability", skip_serializing_if = "Option::is_none")]
     pub variability: Option<String>,
-    #[serde(rename = "@initial", default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "@initial", skip_serializing_if = "Option::is_none")]
     pub initial: Option<String>,
-    #[serde(
-        rename = "@declaredType",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@declaredType", skip_serializing_if = "Option::is_none")]
     pub declared_type: Option<String>,
-    #[serde(rename = "@start", default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
     pub start: Option<String>,
-    #[serde(rename = "@min", default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
     pub min: Option<String>,
-    #[serde(rename = "@max", default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
     pub max: Option<String>,
 }
 
@@ -238,23 +191,21 @@ impl Variable3 {
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct ModelStructure3 {
-    #[serde(rename = "Output", default)]
+    #[serde(rename = "Output")]
     pub outputs: Vec<Unknown3>,
-    #[serde(rename = "InitialUnknown", default)]
+    #[serde(rename = "InitialUnknown")]
     pub initial_unknowns: Vec<Unknown3>,
 }
 
 /// An unknown and the value references of its knowns (absent: all knowns).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Unknown3 {
     #[serde(rename = "@valueReference")]
     pub value_reference: u32,
-    #[serde(
-        rename = "@dependencies",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
+    #[serde(rename = "@dependencies", skip_serializing_if = "Option::is_none")]
     pub dependencies: Option<String>,
 }
 
@@ -499,26 +450,24 @@ fn token_of(text: &str) -> String {
 
 /// Renders as UTF-8 XML with a declaration, two-space indentation and a final newline.
 pub fn render(md: &ModelDescription3) -> Result<String, String> {
-    let mut out = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let mut ser = quick_xml::se::Serializer::new(&mut out);
+    let mut body = String::new();
+    let mut ser = quick_xml::se::Serializer::new(&mut body);
     ser.indent(' ', 2);
-    md.serialize(ser)
-        .map_err(|e| format!("cannot serialize the FMI 3.0 modelDescription.xml: {e}"))?;
-    out.push('\n');
-    Ok(out)
+    let written = md.serialize(ser).map(|_| body);
+    let body = written.map_err(|e| format!("cannot serialize the FMI 3.0 description: {e}"))?;
+    Ok(format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"
+    ))
 }
 
 /// Parses an FMI 3.0 `modelDescription.xml` (the subset written here).
 pub fn parse(text: &str) -> Result<ModelDescription3, String> {
     let md: ModelDescription3 =
-        quick_xml::de::from_str(text).map_err(|e| format!("modelDescription.xml: {e}"))?;
-    if md.fmi_version != "3.0" {
-        return Err(format!(
-            "fmiVersion is {:?}, expected \"3.0\"",
-            md.fmi_version
-        ));
+        quick_xml::de::from_str(text).map_err(|e| format!("FMI 3.0 modelDescription.xml: {e}"))?;
+    match md.fmi_version.as_str() {
+        "3.0" => Ok(md),
+        other => Err(format!("fmiVersion is {other:?}, expected \"3.0\"")),
     }
-    Ok(md)
 }
 
 /// The FMI 3.0 description of the table and its instantiation token; the rendered text is
