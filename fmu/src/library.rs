@@ -18,7 +18,7 @@ pub const MACHO_SEGMENT: &str = "__DATA";
 pub const MACHO_SECTION: &str = "__fmi_xml";
 
 /// A platform folder (`binaries/<platform>/`): the FMI 2.0 folders, and the FMI 3.0 platform
-/// tuples `<arch>-<sys>` (FMI 3.0 §2.5.1.4), one architecture each (no universal binary).
+/// tuples `<arch>-<sys>` (FMI 3.0 standard, section 2.5.1.4), one architecture each (no universal binary).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Platform {
     Linux32,

@@ -110,7 +110,7 @@ pub fn fmu_entries(
         Entry::file("modelDescription.xml", xml),
         Entry::file("documentation/index.html", html),
     ];
-    // FMI 3.0 §2.5.1.2: the licences of the FMU go to documentation/licenses/, entry point
+    // FMI 3.0 standard, section 2.5.1.2: the licences of the FMU go to documentation/licenses/, entry point
     // license.{txt,html,spdx}; FMI 2.0 has no such folder.
     if md.fmi_version == "3.0" {
         if let Some(license) = md.license.as_deref() {

@@ -66,7 +66,7 @@ pub struct ModelDescription3 {
     pub model_structure: ModelStructure3,
 }
 
-/// The Co-Simulation capabilities (FMI 3.0 §4.3.1); every flag is written, none left to a
+/// The Co-Simulation capabilities (FMI 3.0 standard, section 4.3.1); every flag is written, none left to a
 /// default, so that the description says what the FMU does.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
