@@ -23,6 +23,9 @@ bash scripts/build-fmu3.sh || { built=no; failed+=("build-fmu3"); }
 
 say "cargo test --workspace --release"
 cargo test --workspace --release || failed+=("cargo test")
+say "cargo test: the FMI 3.0 C API in process (feature fmi3, target/fmi3 of build-fmu3.sh)"
+cargo test --release -p oleostrut --no-default-features --features fmi3 --target-dir target/fmi3 \
+    --test fmi3_api || failed+=("cargo test fmi3_api")
 say "mutants --in-diff: the lines changed since HEAD~1 mutated, a missed mutant fails (docs/mutation.md)"
 bash scripts/mutants.sh --in-diff || failed+=("mutants --in-diff")
 
