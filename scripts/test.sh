@@ -18,9 +18,14 @@ bash scripts/lint.sh || failed+=("lint")
 # physics tests (energy balance at tolerance 1e-10) run many times faster than in debug.
 built=yes
 bash scripts/build-fmu.sh || { built=no; failed+=("build-fmu"); }
+# The FMI 3.0 archive (docs/oleostrut.md §20), for tests/python/test_fmi3.py and scripts/aarch64.sh.
+bash scripts/build-fmu3.sh || { built=no; failed+=("build-fmu3"); }
 
 say "cargo test --workspace --release"
 cargo test --workspace --release || failed+=("cargo test")
+say "cargo test: the FMI 3.0 C API in process (feature fmi3, target/fmi3 of build-fmu3.sh)"
+cargo test --release -p oleostrut --no-default-features --features fmi3 --target-dir target/fmi3 \
+    --test fmi3_api || failed+=("cargo test fmi3_api")
 say "mutants --in-diff: the lines changed since HEAD~1 mutated, a missed mutant fails (docs/mutation.md)"
 bash scripts/mutants.sh --in-diff || failed+=("mutants --in-diff")
 
@@ -37,6 +42,10 @@ if [ "$built" = yes ]; then
     rc=0
     bash scripts/windows.sh || rc=$?
     [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || failed+=("windows")
+    say "aarch64: the FMI 3.0 aarch64-linux binary under qemu-user (landing, bump, state equal to x86_64)"
+    rc=0
+    bash scripts/aarch64.sh || rc=$?
+    [ "$rc" -eq 0 ] || [ "$rc" -eq 77 ] || failed+=("aarch64")
     say "memory: the FMPy tests and a fuzz run under valgrind"
     bash scripts/memcheck.sh || failed+=("memcheck")
     say "co-simulation: scripts/cosim.sh --test"
