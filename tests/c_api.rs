@@ -213,10 +213,11 @@ fn instantiate_checks_guid_and_type_and_passes_environment_back() {
     assert_eq!(msgs[0].instance, "wrong");
     assert_eq!(msgs[0].status, ERROR);
     assert_eq!(msgs[0].category, "logStatusError");
-    let log = Fmu::try_new("me", oleostrut::GUID, fmi2Type_fmi2ModelExchange)
+    // Model Exchange is accepted (tests/model_exchange.rs); an fmuType that is neither is not.
+    let log = Fmu::try_new("neither", oleostrut::GUID, 7)
         .err()
         .expect("refused");
-    assert!(log.contains("Co-Simulation"), "{:?}", log.texts());
+    assert!(log.contains("fmuType 7 is not an FMI 2.0 fmi2Type"), "{:?}", log.texts());
     // A NULL logger is allowed; errors then go nowhere, but nothing crashes.
     let functions = fmi2CallbackFunctions {
         logger: None,

@@ -1,5 +1,6 @@
-//! The FMI 2.0 Co-Simulation functions, generic over the model. The `export_fmi2!` macro
-//! exports thin `extern "C"` wrappers around these.
+//! The FMI 2.0 functions both interfaces share and the Co-Simulation ones, generic over the
+//! model (the Model Exchange ones: `api_me.rs`, through the same [`call`]). The `export_fmi2!`
+//! macro exports thin `extern "C"` wrappers around these.
 //!
 //! Every function here checks its pointers, the call sequence and its arguments, runs the
 //! model inside `catch_unwind` and answers with an FMI status: a refused call (fmi2Error)
@@ -12,15 +13,16 @@ use std::ptr;
 
 use model_description::{BaseType, Causality, Kind, Variability, Variable};
 
-use super::phase::{self, Allowed};
+pub use super::api_me::*;
+use super::phase::{self, Allowed, Interface};
 use super::snapshot::{self, StateHandle};
 use super::sys::*;
 use super::{FmuModel, Logger, Phase, StepOutcome};
 
-const OK: fmi2Status = fmi2Status_fmi2OK;
+pub(crate) const OK: fmi2Status = fmi2Status_fmi2OK;
 const WARNING: fmi2Status = fmi2Status_fmi2Warning;
-const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
-const ERROR: fmi2Status = fmi2Status_fmi2Error;
+pub(crate) const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
+pub(crate) const ERROR: fmi2Status = fmi2Status_fmi2Error;
 const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
 
 const INSTANCE_TAG: u64 = 0x464d_4932_494e_5354; // "FMI2INST"
@@ -28,9 +30,11 @@ const INSTANCE_TAG: u64 = 0x464d_4932_494e_5354; // "FMI2INST"
 /// One FMU instance: what an `fmi2Component` points to.
 pub struct Instance<M: FmuModel> {
     tag: u64,
-    logger: Logger,
-    phase: Phase,
-    model: M,
+    pub(crate) logger: Logger,
+    pub(crate) phase: Phase,
+    /// The fmuType it was instantiated with; fixed for its life (fmi2Reset keeps it).
+    pub(crate) interface: Interface,
+    pub(crate) model: M,
     /// Variable index by value reference.
     by_reference: Vec<Option<usize>>,
     /// The stopTime of fmi2SetupExperiment, if the master defined one: fmi2DoStep refuses a
@@ -38,7 +42,7 @@ pub struct Instance<M: FmuModel> {
     stop_time: Option<f64>,
 }
 
-type CallResult = Result<fmi2Status, String>;
+pub(crate) type CallResult = Result<fmi2Status, String>;
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     payload
@@ -52,7 +56,7 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 ///
 /// # Safety
 /// `c` must be null or a pointer returned by [`instantiate`] and not yet freed.
-unsafe fn call<M: FmuModel + Clone>(
+pub(crate) unsafe fn call<M: FmuModel + Clone>(
     c: fmi2Component,
     function: &str,
     allowed: Allowed,
@@ -62,6 +66,14 @@ unsafe fn call<M: FmuModel + Clone>(
         return ERROR; // no instance, so no logger to tell
     };
     if inst.tag != INSTANCE_TAG {
+        return ERROR;
+    }
+    if !allowed.serves(inst.interface) {
+        inst.logger.error(&format!(
+            "{function}: a {} function, but this instance was instantiated for {}",
+            inst.interface.other(),
+            inst.interface
+        ));
         return ERROR;
     }
     if !allowed.contains(inst.phase) {
@@ -96,7 +108,7 @@ unsafe fn call<M: FmuModel + Clone>(
 
 /// # Safety
 /// `s` must be null or a NUL-terminated string.
-unsafe fn c_str<'a>(s: fmi2String, what: &str) -> Result<&'a str, String> {
+pub(crate) unsafe fn c_str<'a>(s: fmi2String, what: &str) -> Result<&'a str, String> {
     if s.is_null() {
         return Err(format!("{what} must not be NULL"));
     }
@@ -107,7 +119,7 @@ unsafe fn c_str<'a>(s: fmi2String, what: &str) -> Result<&'a str, String> {
 
 /// # Safety
 /// If `n > 0`, `p` must be null or point to `n` readable elements.
-unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
     match (n, p.is_null()) {
         (0, _) => Ok(&[]),
         (_, true) => Err(format!("{what} must not be NULL when its length is {n}")),
@@ -117,7 +129,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Str
 
 /// # Safety
 /// If `n > 0`, `p` must be null or point to `n` writable elements.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
     match (n, p.is_null()) {
         (0, _) => Ok(&mut []),
         (_, true) => Err(format!("{what} must not be NULL when its length is {n}")),
@@ -143,6 +155,10 @@ impl<M: FmuModel + Clone> Instance<M> {
     /// May `v` be set now? (The phase was already checked against SET_VALUES.)
     fn check_settable(&self, v: &Variable) -> Result<(), String> {
         match (v.causality, v.variability, self.phase) {
+            // FMI 2.0 Model Exchange: a tunable parameter changes only at an event.
+            (Causality::Parameter, Variability::Tunable, Phase::ContinuousTimeMode) => Err(
+                format!("tunable parameter {} can change only in Event Mode", v.name),
+            ),
             (Causality::Input, ..) | (Causality::Parameter, Variability::Tunable, _) => Ok(()),
             (Causality::Parameter, _, Phase::Instantiated | Phase::InitializationMode) => Ok(()),
             (Causality::Parameter, ..) => Err(format!(
@@ -263,14 +279,24 @@ pub unsafe fn instantiate<M: FmuModel + Clone>(
         ptr::null_mut()
     };
     let result = catch_unwind(AssertUnwindSafe(
-        || -> Result<(M, Vec<Option<usize>>), String> {
+        || -> Result<(M, Interface, Vec<Option<usize>>), String> {
             c_str(instance_name, "instanceName")?;
-            if fmu_type != fmi2Type_fmi2CoSimulation {
-                return Err(format!(
-                "{} is a Co-Simulation FMU; fmuType {fmu_type} (Model Exchange) is not supported",
-                M::INFO.model_identifier
-            ));
-            }
+            let mut model = M::new();
+            #[allow(non_upper_case_globals)]
+            let interface = match fmu_type {
+                fmi2Type_fmi2CoSimulation => Interface::CoSimulation,
+                fmi2Type_fmi2ModelExchange if model.model_exchange().is_some() => {
+                    Interface::ModelExchange
+                }
+                fmi2Type_fmi2ModelExchange => {
+                    return Err(format!(
+                        "{} is a Co-Simulation FMU; fmuType {fmu_type} (Model Exchange) is not \
+                         supported",
+                        M::INFO.model_identifier
+                    ))
+                }
+                other => return Err(format!("fmuType {other} is not an FMI 2.0 fmi2Type")),
+            };
             let their_guid = c_str(guid, "fmuGUID")?;
             if their_guid != M::GUID {
                 return Err(format!(
@@ -288,15 +314,16 @@ pub unsafe fn instantiate<M: FmuModel + Clone>(
             for (i, v) in M::VARIABLES.iter().enumerate() {
                 by_reference[v.value_reference as usize] = Some(i);
             }
-            Ok((M::new(), by_reference))
+            Ok((model, interface, by_reference))
         },
     ));
     match result {
-        Ok(Ok((model, by_reference))) => {
+        Ok(Ok((model, interface, by_reference))) => {
             let inst = Instance {
                 tag: INSTANCE_TAG,
                 logger,
                 phase: Phase::Instantiated,
+                interface,
                 model,
                 by_reference,
                 stop_time: None,
@@ -393,8 +420,17 @@ pub unsafe fn exit_initialization_mode<M: FmuModel + Clone>(c: fmi2Component) ->
         |inst| {
             let mut model = inst.model.clone();
             model.exit_initialization(&inst.logger)?;
+            inst.phase = match inst.interface {
+                Interface::CoSimulation => Phase::StepComplete,
+                Interface::ModelExchange => {
+                    model
+                        .model_exchange()
+                        .ok_or("the model has no Model Exchange interface")?
+                        .start(&inst.logger)?;
+                    Phase::EventMode
+                }
+            };
             inst.model = model;
-            inst.phase = Phase::StepComplete;
             Ok(OK)
         },
     )
@@ -577,7 +613,12 @@ pub unsafe fn set_string<M: FmuModel + Clone>(
 }
 
 fn snapshot_of<M: FmuModel + Clone>(inst: &Instance<M>) -> Vec<u8> {
-    snapshot::encode(M::GUID, inst.phase, inst.stop_time, &inst.model.save())
+    let envelope = snapshot::Envelope {
+        interface: inst.interface,
+        phase: inst.phase,
+        stop_time: inst.stop_time,
+    };
+    snapshot::encode(M::GUID, &envelope, &inst.model.save())
 }
 
 /// # Safety
@@ -609,9 +650,9 @@ pub unsafe fn get_fmu_state<M: FmuModel + Clone>(
 }
 
 /// Decodes a snapshot and rebuilds the model, or explains why not.
-fn restore<M: FmuModel + Clone>(bytes: &[u8]) -> Result<(Phase, Option<f64>, M), String> {
-    let (phase, stop_time, payload) = snapshot::decode(bytes, M::GUID)?;
-    Ok((phase, stop_time, M::restore(payload)?))
+fn restore<M: FmuModel + Clone>(bytes: &[u8]) -> Result<(snapshot::Envelope, M), String> {
+    let (envelope, payload) = snapshot::decode(bytes, M::GUID)?;
+    Ok((envelope, M::restore(payload)?))
 }
 
 /// # Safety
@@ -621,9 +662,15 @@ pub unsafe fn set_fmu_state<M: FmuModel + Clone>(
     state: fmi2FMUstate,
 ) -> fmi2Status {
     call::<M>(c, "fmi2SetFMUstate", phase::FMU_STATE, |inst| {
-        let (phase, stop_time, model) = restore::<M>(&handle_ref::<M>(state)?.bytes)?;
-        inst.phase = phase;
-        inst.stop_time = stop_time;
+        let (envelope, model) = restore::<M>(&handle_ref::<M>(state)?.bytes)?;
+        if envelope.interface != inst.interface {
+            return Err(format!(
+                "the FMU state was taken from a {} instance; this one is {}",
+                envelope.interface, inst.interface
+            ));
+        }
+        inst.phase = envelope.phase;
+        inst.stop_time = envelope.stop_time;
         inst.model = model;
         Ok(OK)
     })

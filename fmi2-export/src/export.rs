@@ -1,6 +1,8 @@
 //! `export_fmi2!`: the exported C symbols of an FMU, and the model description it carries.
 
-/// Exports the complete FMI 2.0 Co-Simulation C API for a model type, and embeds the crate's
+/// Exports the complete FMI 2.0 C API (Co-Simulation, and Model Exchange, which answers
+/// fmi2Error for a model without [`FmuModel::model_exchange`](crate::FmuModel)) for a model
+/// type, and embeds the crate's
 /// `$OUT_DIR/modelDescription.xml` (written by its `build.rs`) in the link section
 /// [`embedded::SECTION`] (`__DATA,__fmi_xml` on Mach-O), for the packager.
 ///
@@ -380,6 +382,99 @@ macro_rules! export_fmi2 {
                 api::get_string_status::<Model>(c, kind, v)
             }
             const _: fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+
+            // Model Exchange. Every FMU exports them (the export list is one for all models);
+            // for a model without [`FmuModel::model_exchange`] they answer fmi2Error, since
+            // fmi2Instantiate never makes a Model Exchange instance of it.
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                api::enter_event_mode::<Model>(c)
+            }
+            const _: fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: fmi2Component,
+                info: *mut fmi2EventInfo,
+            ) -> fmi2Status {
+                api::new_discrete_states::<Model>(c, info)
+            }
+            const _: fmi2NewDiscreteStatesTYPE = Some(fmi2NewDiscreteStates);
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                api::enter_continuous_time_mode::<Model>(c)
+            }
+            const _: fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                no_prior: fmi2Boolean,
+                enter_event_mode: *mut fmi2Boolean,
+                terminate: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                api::completed_integrator_step::<Model>(c, no_prior, enter_event_mode, terminate)
+            }
+            const _: fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+                api::set_time::<Model>(c, t)
+            }
+            const _: fmi2SetTimeTYPE = Some(fmi2SetTime);
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                api::set_continuous_states::<Model>(c, x, nx)
+            }
+            const _: fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: fmi2Component,
+                dx: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                api::get_derivatives::<Model>(c, dx, nx)
+            }
+            const _: fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                z: *mut fmi2Real,
+                ni: usize,
+            ) -> fmi2Status {
+                api::get_event_indicators::<Model>(c, z, ni)
+            }
+            const _: fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                api::get_continuous_states::<Model>(c, x, nx)
+            }
+            const _: fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
+
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                api::get_nominals_of_continuous_states::<Model>(c, x, nx)
+            }
+            const _: fmi2GetNominalsOfContinuousStatesTYPE =
+                Some(fmi2GetNominalsOfContinuousStates);
         }
     };
 }

@@ -60,4 +60,64 @@ pub trait FmuModel: Sized + Send + 'static {
     fn save(&self) -> Vec<u8>;
     /// Rebuilds a model from [`FmuModel::save`] output; must validate every field.
     fn restore(payload: &[u8]) -> Result<Self, String>;
+
+    /// The model's Model Exchange interface, if it has one. The default (`None`) is a
+    /// Co-Simulation-only model: fmi2Instantiate refuses fmuType fmi2ModelExchange and every
+    /// Model Exchange function answers fmi2Error.
+    fn model_exchange(&mut self) -> Option<&mut dyn ModelExchange> {
+        None
+    }
+}
+
+/// What fmi2NewDiscreteStates reports (the fields of `fmi2EventInfo`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub nominals_of_continuous_states_changed: bool,
+    pub values_of_continuous_states_changed: bool,
+    pub next_event_time: Option<f64>,
+}
+
+/// What fmi2CompletedIntegratorStep reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StepEnd {
+    pub enter_event_mode: bool,
+    pub terminate_simulation: bool,
+}
+
+/// What a model adds to [`FmuModel`] to be exported for FMI 2.0 Model Exchange too: its
+/// continuous states, their derivatives, the event indicators and the discrete update at
+/// events. The layer has checked the call sequence, every pointer and every length
+/// (`nx == number_of_states()`, `ni == number_of_event_indicators()`) and that the time and
+/// the states set are finite; a method returning `Err` leaves the model as it was.
+///
+/// [`FmuModel::exit_initialization`] is the same for both interfaces; for a Model Exchange
+/// instance the layer then calls [`ModelExchange::start`] and the instance is in Event Mode.
+pub trait ModelExchange {
+    /// The number of continuous states (modelDescription.xml: the `Derivatives`).
+    fn number_of_states(&self) -> usize;
+    /// The number of event indicators (modelDescription.xml: `numberOfEventIndicators`).
+    fn number_of_event_indicators(&self) -> usize;
+    /// After fmi2ExitInitializationMode: from now on time, states and discrete states are the
+    /// master's to set (fmi2SetTime, fmi2SetContinuousStates, fmi2NewDiscreteStates).
+    fn start(&mut self, log: &Logger) -> Result<(), String>;
+    /// fmi2SetTime.
+    fn set_time(&mut self, t: f64) -> Result<(), String>;
+    /// fmi2GetContinuousStates.
+    fn states(&self, x: &mut [f64]) -> Result<(), String>;
+    /// fmi2SetContinuousStates.
+    fn set_states(&mut self, x: &[f64]) -> Result<(), String>;
+    /// fmi2GetNominalsOfContinuousStates (positive, finite).
+    fn nominals(&self, nominals: &mut [f64]);
+    /// fmi2GetDerivatives. `Err` is a point outside the model's domain: the layer answers
+    /// fmi2Discard, which asks the master's solver for a smaller step.
+    fn derivatives(&self, dx: &mut [f64]) -> Result<(), String>;
+    /// fmi2GetEventIndicators.
+    fn event_indicators(&self, z: &mut [f64]) -> Result<(), String>;
+    /// fmi2NewDiscreteStates: the discrete update at the current time and states. `Err` is a
+    /// failure that ends the run (the instance goes to the Error phase).
+    fn new_discrete_states(&mut self, log: &Logger) -> Result<EventInfo, String>;
+    /// fmi2CompletedIntegratorStep: the master accepted the current time and states.
+    fn completed_integrator_step(&mut self, log: &Logger) -> StepEnd;
 }

@@ -1,18 +1,20 @@
 //! The portable, versioned FMU-state format.
 //!
 //! Layout, all integers little-endian: the magic `FMI2SNAP`, the format version (u16), the
-//! GUID (u32 length and UTF-8), the phase (u8), the stop time (version 2: u8 1 and an f64 if
-//! the master defined one, u8 0 if not), the model's payload (u32 length and bytes), and an
-//! FNV-1a-64 checksum of everything before it. Version 1 (no stop time) is still read, as a
-//! state without a stop time. A blob from another model (GUID), another
+//! GUID (u32 length and UTF-8), the phase (u8), the interface (version 3: u8, 0 Co-Simulation,
+//! 1 Model Exchange), the stop time (version 2: u8 1 and an f64 if the master defined one, u8 0
+//! if not), the model's payload (u32 length and bytes), and an FNV-1a-64 checksum of everything
+//! before it. Version 1 (no stop time) is still read, as a state without a stop time, and
+//! versions 1 and 2 (before Model Exchange) as Co-Simulation states. A phase of the other
+//! interface (EventMode in a Co-Simulation state) is refused. A blob from another model (GUID), another
 //! format version, truncated or altered bytes is refused with a message; the model then
 //! validates its own payload field by field.
 
 use super::bytes::{ByteReader, ByteWriter};
-use super::Phase;
+use super::{Interface, Phase};
 
 pub const MAGIC: &[u8; 8] = b"FMI2SNAP";
-pub const FORMAT_VERSION: u16 = 2;
+pub const FORMAT_VERSION: u16 = 3;
 /// The oldest format version still read: 1 is version 2 without the stop time.
 pub const OLDEST_VERSION: u16 = 1;
 
@@ -22,13 +24,22 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
-pub fn encode(guid: &str, phase: Phase, stop_time: Option<f64>, payload: &[u8]) -> Vec<u8> {
+/// What a snapshot holds besides the model's payload.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Envelope {
+    pub interface: Interface,
+    pub phase: Phase,
+    pub stop_time: Option<f64>,
+}
+
+pub fn encode(guid: &str, envelope: &Envelope, payload: &[u8]) -> Vec<u8> {
     let mut w = ByteWriter::new();
     w.bytes.extend_from_slice(MAGIC);
     w.u16(FORMAT_VERSION);
     w.blob(guid.as_bytes());
-    w.u8(phase.to_byte());
-    match stop_time {
+    w.u8(envelope.phase.to_byte());
+    w.u8(envelope.interface.to_byte());
+    match envelope.stop_time {
         Some(t) => {
             w.u8(1);
             w.f64(t);
@@ -41,10 +52,10 @@ pub fn encode(guid: &str, phase: Phase, stop_time: Option<f64>, payload: &[u8]) 
     w.bytes
 }
 
-/// What a snapshot holds besides the model's payload: the phase and the stop time.
-pub type Decoded<'a> = (Phase, Option<f64>, &'a [u8]);
+/// The envelope and the model's payload.
+pub type Decoded<'a> = (Envelope, &'a [u8]);
 
-/// Checks the envelope and returns the phase, the stop time and the model's payload.
+/// Checks the envelope and returns it with the model's payload.
 pub fn decode<'a>(bytes: &'a [u8], guid: &str) -> Result<Decoded<'a>, String> {
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
         return Err("not an FMU state of this FMU (bad magic number)".into());
@@ -69,6 +80,7 @@ pub fn decode<'a>(bytes: &'a [u8], guid: &str) -> Result<Decoded<'a>, String> {
         ));
     }
     let phase_byte = r.u8()?;
+    let interface_byte = if version >= 3 { r.u8()? } else { 0 };
     let stop_time = if version >= 2 {
         match r.u8()? {
             0 => None,
@@ -83,13 +95,21 @@ pub fn decode<'a>(bytes: &'a [u8], guid: &str) -> Result<Decoded<'a>, String> {
     if fnv1a(body) != u64::from_le_bytes(sum.try_into().expect("8 bytes")) {
         return Err("FMU state is corrupted (checksum mismatch)".into());
     }
+    let interface = Interface::from_byte(interface_byte)
+        .ok_or_else(|| format!("invalid interface {interface_byte} in FMU state"))?;
     let phase = Phase::from_byte(phase_byte)
         .filter(|p| *p != Phase::Fatal)
-        .ok_or_else(|| format!("invalid phase {phase_byte} in FMU state"))?;
+        .filter(|p| p.interface().is_none_or(|i| i == interface))
+        .ok_or_else(|| format!("invalid phase {phase_byte} in a {interface} FMU state"))?;
     if let Some(t) = stop_time.filter(|t| !t.is_finite()) {
         return Err(format!("invalid stop time {t} in FMU state"));
     }
-    Ok((phase, stop_time, payload))
+    let envelope = Envelope {
+        interface,
+        phase,
+        stop_time,
+    };
+    Ok((envelope, payload))
 }
 
 /// What an `fmi2FMUstate` pointer points to.
@@ -127,15 +147,23 @@ impl Drop for StateHandle {
 mod tests {
     use super::*;
 
+    fn cs(phase: Phase, stop_time: Option<f64>) -> Envelope {
+        Envelope {
+            interface: Interface::CoSimulation,
+            phase,
+            stop_time,
+        }
+    }
+
     #[test]
     fn round_trip_and_refusals() {
-        let blob = encode("{guid}", Phase::StepComplete, Some(0.5), &[1, 2, 3]);
+        let blob = encode("{guid}", &cs(Phase::StepComplete, Some(0.5)), &[1, 2, 3]);
         assert_eq!(
             decode(&blob, "{guid}").unwrap(),
-            (Phase::StepComplete, Some(0.5), &[1u8, 2, 3][..])
+            (cs(Phase::StepComplete, Some(0.5)), &[1u8, 2, 3][..])
         );
-        let without = encode("{guid}", Phase::StepComplete, None, &[1, 2, 3]);
-        assert_eq!(decode(&without, "{guid}").unwrap().1, None);
+        let without = encode("{guid}", &cs(Phase::StepComplete, None), &[1, 2, 3]);
+        assert_eq!(decode(&without, "{guid}").unwrap().0.stop_time, None);
         assert!(decode(&blob, "{other}")
             .unwrap_err()
             .contains("another model"));
@@ -151,7 +179,7 @@ mod tests {
             assert!(decode(&flipped, "{guid}").is_err(), "bit flip {i} accepted");
         }
         let mut newer = blob.clone();
-        newer[8] = 3;
+        newer[8] = 4;
         assert!(decode(&newer, "{guid}").unwrap_err().contains("version"));
     }
 
@@ -168,7 +196,26 @@ mod tests {
         w.u64(sum);
         assert_eq!(
             decode(&w.bytes, "{guid}").unwrap(),
-            (Phase::StepComplete, None, &[7u8, 8][..])
+            (cs(Phase::StepComplete, None), &[7u8, 8][..])
         );
+    }
+
+    /// A Model Exchange state round-trips; a phase of the other interface is refused.
+    #[test]
+    fn model_exchange_states_and_foreign_phases() {
+        let me = Envelope {
+            interface: Interface::ModelExchange,
+            phase: Phase::ContinuousTimeMode,
+            stop_time: None,
+        };
+        let blob = encode("{guid}", &me, &[9]);
+        assert_eq!(decode(&blob, "{guid}").unwrap(), (me, &[9u8][..]));
+        let wrong = encode("{guid}", &cs(Phase::EventMode, None), &[9]);
+        assert!(decode(&wrong, "{guid}").unwrap_err().contains("invalid phase"));
+        let wrong = Envelope {
+            phase: Phase::StepComplete,
+            ..me
+        };
+        assert!(decode(&encode("{guid}", &wrong, &[9]), "{guid}").is_err());
     }
 }

@@ -1,4 +1,4 @@
-// The export list of an FMU library: the 34 functions of the FMI 2.0 standard (`fmi2Functions.h`)
+// The export list of an FMU library: the 44 functions of the FMI 2.0 standard (`fmi2Functions.h`)
 // that [`export_fmi2!`](crate::export_fmi2) defines, and nothing else.
 //
 // This file is self-contained (no `use`, no dependency) so that a model's `build.rs` can
@@ -12,8 +12,9 @@
 // Rust symbol, and on every platform the foreign `callback_log` of `fmi-sys` is exported beside
 // the FMI functions (a master that loads with global binding can clash with it).
 
-/// The FMI 2.0 Co-Simulation functions an FMU exports (ME-only functions are not defined).
-pub const FMI2_FUNCTIONS: [&str; 34] = [
+/// The FMI 2.0 functions an FMU exports: the common and Co-Simulation ones, and the ten of
+/// Model Exchange (answering fmi2Error for a model that has no Model Exchange interface).
+pub const FMI2_FUNCTIONS: [&str; 44] = [
     "fmi2GetTypesPlatform",
     "fmi2GetVersion",
     "fmi2SetDebugLogging",
@@ -48,6 +49,16 @@ pub const FMI2_FUNCTIONS: [&str; 34] = [
     "fmi2GetIntegerStatus",
     "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
 ];
 
 /// `#[no_mangle]` functions of dependencies that rustc would export from a `cdylib` too (its own

@@ -17,6 +17,29 @@ pub struct ModelInfo {
     /// `Dependencies::parameters`), so that a table names a group of parameters once.
     pub initial_state_knowns: &'static [&'static [&'static str]],
     pub capabilities: Capabilities,
+    /// The Model Exchange interface, if the model has one (`None`: Co-Simulation only).
+    pub model_exchange: Option<&'static ModelExchange>,
+}
+
+/// What modelDescription.xml declares for Model Exchange beyond the variables: the continuous
+/// states with their derivatives and the dependencies of both, and the event indicators.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelExchange {
+    pub states: &'static [State],
+    pub number_of_event_indicators: u32,
+    /// For each output (by name) computed from the state: the states it depends on
+    /// (ModelStructure/Outputs lists them beside its inputs). Every such output must be listed.
+    pub output_states: &'static [(&'static str, &'static [&'static str])],
+}
+
+/// A continuous state: its variable, the variable of its derivative (declared with
+/// `derivative=` the state's index) and the knowns (states and inputs) the derivative depends
+/// on (ModelStructure/Derivatives).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    pub name: &'static str,
+    pub derivative: &'static str,
+    pub dependencies: &'static [&'static str],
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]

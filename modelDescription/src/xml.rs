@@ -1,4 +1,4 @@
-//! `modelDescription.xml` for FMI 2.0 Co-Simulation: the schema as serde structs, generation
+//! `modelDescription.xml` for FMI 2.0 Co-Simulation and Model Exchange: the schema as serde structs, generation
 //! from a variable table, the GUID, and parsing back.
 //!
 //! Everything is written and read through serde (quick-xml `se`/`de`). The output is
@@ -70,6 +70,12 @@ pub struct ModelDescription {
     )]
     pub number_of_event_indicators: Option<u32>,
     #[serde(
+        rename = "ModelExchange",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub model_exchange: Option<ModelExchangeXml>,
+    #[serde(
         rename = "CoSimulation",
         default,
         skip_serializing_if = "Option::is_none"
@@ -103,6 +109,55 @@ pub struct ModelDescription {
     pub model_variables: ModelVariables,
     #[serde(rename = "ModelStructure")]
     pub model_structure: ModelStructure,
+}
+
+/// The `ModelExchange` element (the attributes this layer writes).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelExchangeXml {
+    #[serde(rename = "@modelIdentifier")]
+    pub model_identifier: String,
+    #[serde(
+        rename = "@needsExecutionTool",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub needs_execution_tool: Option<bool>,
+    #[serde(
+        rename = "@completedIntegratorStepNotNeeded",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub completed_integrator_step_not_needed: Option<bool>,
+    #[serde(
+        rename = "@canBeInstantiatedOnlyOncePerProcess",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub can_be_instantiated_only_once_per_process: Option<bool>,
+    #[serde(
+        rename = "@canNotUseMemoryManagementFunctions",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub can_not_use_memory_management_functions: Option<bool>,
+    #[serde(
+        rename = "@canGetAndSetFMUstate",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub can_get_and_set_fmu_state: Option<bool>,
+    #[serde(
+        rename = "@canSerializeFMUstate",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub can_serialize_fmu_state: Option<bool>,
+    #[serde(
+        rename = "@providesDirectionalDerivative",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub provides_directional_derivative: Option<bool>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -749,6 +804,47 @@ fn indices(
     Ok(idx.iter().map(u32::to_string).collect::<Vec<_>>().join(" "))
 }
 
+/// The 1-based index of the state whose derivative is `name` (Model Exchange), if it is one.
+fn derivative_of(
+    vars: &[Variable],
+    me: &crate::ModelExchange,
+    name: &str,
+) -> Result<Option<u32>, String> {
+    let Some(s) = me.states.iter().find(|s| s.derivative == name) else {
+        return Ok(None);
+    };
+    let state = vars
+        .iter()
+        .position(|v| v.name == s.name)
+        .ok_or_else(|| format!("state {} is not a variable", s.name))?;
+    match vars[state].kind {
+        Kind::Real { .. } if vars[state].variability == Variability::Continuous => {
+            Ok(Some(state as u32 + 1))
+        }
+        _ => Err(format!("state {} is not a continuous Real", s.name)),
+    }
+}
+
+/// The states an output computed from the state depends on (Model Exchange); an output the
+/// table does not list is an error, so that no dependency is dropped silently.
+fn output_states(
+    info: &ModelInfo,
+    v: &Variable,
+    from_state: bool,
+) -> Result<Vec<&'static str>, String> {
+    let Some(me) = info.model_exchange else {
+        return Ok(Vec::new());
+    };
+    match me.output_states.iter().find(|(name, _)| *name == v.name) {
+        Some((_, states)) => Ok(states.to_vec()),
+        None if from_state => Err(format!(
+            "{}: computed from the state, but ModelExchange::output_states does not list its states",
+            v.name
+        )),
+        None => Ok(Vec::new()),
+    }
+}
+
 fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String> {
     let caps = &info.capabilities;
     let co_simulation = CoSimulation {
@@ -768,6 +864,19 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String
         can_serialize_fmu_state: Some(caps.can_serialize_fmu_state),
         provides_directional_derivative: Some(false),
     };
+    let model_exchange = info.model_exchange.map(|_| ModelExchangeXml {
+        model_identifier: info.model_identifier.to_owned(),
+        needs_execution_tool: Some(false),
+        // The model does nothing at fmi2CompletedIntegratorStep a master must not skip.
+        completed_integrator_step_not_needed: Some(true),
+        can_be_instantiated_only_once_per_process: Some(
+            caps.can_be_instantiated_only_once_per_process,
+        ),
+        can_not_use_memory_management_functions: Some(true),
+        can_get_and_set_fmu_state: Some(caps.can_get_and_set_fmu_state),
+        can_serialize_fmu_state: Some(caps.can_serialize_fmu_state),
+        provides_directional_derivative: Some(false),
+    });
 
     let nz = |e: i32| (e != 0).then_some(e);
     let mut units = Vec::with_capacity(info.units.len());
@@ -833,7 +942,7 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String
 
     let mut scalar_variables = Vec::with_capacity(vars.len());
     for v in vars {
-        let kind = match v.kind {
+        let mut kind = match v.kind {
             Kind::Real {
                 start,
                 unit,
@@ -868,6 +977,9 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String
         if v.causality == Causality::Input && v.initial.is_some() {
             return Err(format!("{}: inputs must not declare initial", v.name));
         }
+        if let (TypeElement::Real(r), Some(me)) = (&mut kind, info.model_exchange) {
+            r.derivative = derivative_of(vars, me, v.name)?;
+        }
         scalar_variables.push(ScalarVariable {
             name: v.name.to_owned(),
             value_reference: v.value_reference,
@@ -882,6 +994,10 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String
     // ModelStructure. Knowns at communication points: the inputs. Knowns in Initialization
     // Mode: the inputs and the variables with initial="exact".
     let is_input = |k: &Variable| k.causality == Causality::Input;
+    let states = info.model_exchange.map_or(&[][..], |me| me.states);
+    let is_state = |k: &Variable| states.iter().any(|s| s.name == k.name);
+    let is_input_or_state = |k: &Variable| is_input(k) || is_state(k);
+    let is_derivative = |k: &Variable| states.iter().any(|s| s.derivative == k.name);
     let is_initial_known = |k: &Variable| {
         k.causality == Causality::Input
             || k.causality == Causality::Independent
@@ -893,7 +1009,11 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String
         let index = i as u32 + 1;
         if v.causality == Causality::Output {
             let dependencies = match &v.dependencies {
-                Some(d) => Some(indices(vars, v.name, d.inputs, is_input)?),
+                Some(d) => {
+                    let mut knowns = d.inputs.to_vec();
+                    knowns.extend(output_states(info, v, d.state)?);
+                    Some(indices(vars, v.name, &knowns, is_input_or_state)?)
+                }
                 None => None,
             };
             outputs.push(Unknown {
@@ -910,6 +1030,11 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String
                 )
             }
             Causality::CalculatedParameter => true,
+            // Model Exchange: states and derivatives computed at initialization.
+            Causality::Local if is_state(v) || is_derivative(v) => matches!(
+                effective_initial(v),
+                Some(Initial::Approx | Initial::Calculated)
+            ),
             _ => false,
         };
         if initial_unknown {
@@ -930,6 +1055,19 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String
         }
     }
 
+    let mut derivatives = Vec::with_capacity(states.len());
+    for s in states {
+        let index = vars
+            .iter()
+            .position(|v| v.name == s.derivative)
+            .ok_or_else(|| format!("state {}: derivative {} is not a variable", s.name, s.derivative))?;
+        derivatives.push(Unknown {
+            index: index as u32 + 1,
+            dependencies: Some(indices(vars, s.derivative, s.dependencies, is_input_or_state)?),
+            dependencies_kind: None,
+        });
+    }
+
     Ok(ModelDescription {
         fmi_version: "2.0".to_owned(),
         model_name: info.model_name.to_owned(),
@@ -942,7 +1080,11 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String
         generation_tool: opt(info.generation_tool),
         generation_date_and_time: None,
         variable_naming_convention: Some("structured".to_owned()),
-        number_of_event_indicators: Some(0),
+        number_of_event_indicators: Some(
+            info.model_exchange
+                .map_or(0, |me| me.number_of_event_indicators),
+        ),
+        model_exchange,
         co_simulation: Some(co_simulation),
         unit_definitions: (!units.is_empty()).then_some(UnitDefinitions { units }),
         type_definitions: (!info.type_definitions.is_empty())
@@ -954,7 +1096,9 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String
         },
         model_structure: ModelStructure {
             outputs: (!outputs.is_empty()).then_some(Unknowns { unknowns: outputs }),
-            derivatives: None,
+            derivatives: (!derivatives.is_empty()).then_some(Unknowns {
+                unknowns: derivatives,
+            }),
             initial_unknowns: (!initial_unknowns.is_empty()).then_some(Unknowns {
                 unknowns: initial_unknowns,
             }),
@@ -1129,6 +1273,7 @@ mod tests {
         },
         initial_state_knowns: &[&["p", "mode"]],
         capabilities: Capabilities::FULL,
+        model_exchange: None,
     };
 
     const fn var(

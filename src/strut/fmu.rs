@@ -1,5 +1,8 @@
 //! OleoStrut as an [`FmuModel`]: value-reference dispatch, the communication step with its
-//! input handling and energy bookkeeping, and the model's part of the FMU state.
+//! input handling and energy bookkeeping, and the model's part of the FMU state. Its Model
+//! Exchange interface: `fmu/model_exchange.rs`.
+
+mod model_exchange;
 
 use std::borrow::Cow;
 use std::cell::Cell;
@@ -43,8 +46,10 @@ pub const MIN_TOLERANCE: f64 = 1e-15;
 /// fmi2Discard at the last accepted point.
 pub const MAX_EVALUATIONS_PER_STEP: u64 = 2_000_000;
 
-/// Version of this model's part of the FMU state; bump it when the layout changes.
-const PAYLOAD_VERSION: u16 = 1;
+/// Version of this model's part of the FMU state; bump it when the layout changes. Version 2
+/// appends the Model Exchange modes (u8 flag, u32 bits); version 1 is read as a Co-Simulation
+/// state.
+const PAYLOAD_VERSION: u16 = 2;
 
 /// The four inputs in value-reference order.
 const INPUTS: [u32; 4] = [
@@ -116,6 +121,10 @@ pub struct StrutFmu<I: Interface = Built> {
     /// Work done on the model by input jumps at communication points (road; attachment, or
     /// a change of the tunable lift fraction: the airframe's share).
     jump_work: [f64; 2],
+    /// Model Exchange: the discrete modes, held between events and changed only by
+    /// fmi2NewDiscreteStates (docs/oleostrut.md §16.7). `None` in Co-Simulation, where every
+    /// step starts from the restart modes of its start point.
+    modes: Option<u32>,
     interface: PhantomData<I>,
 }
 
@@ -147,6 +156,11 @@ impl<I: Interface> StrutFmu<I> {
     /// with the derivative the master gave), and when a rate has a derivative the position is
     /// its integral, so that input power and stored energy stay consistent.
     fn track(&self, values: [f64; 4]) -> InputTrack {
+        if self.modes.is_some() {
+            // Model Exchange: the inputs are the master's values at the time it set, not
+            // extrapolated (docs/oleostrut.md §16.7).
+            return InputTrack::constant(self.time, inputs_from(values));
+        }
         let given = |i: usize, default: f64| self.input_slopes[i].unwrap_or(default);
         let rate_slopes = [given(1, 0.0), given(3, 0.0)];
         let slope = [
@@ -186,7 +200,9 @@ impl<I: Interface> StrutFmu<I> {
         let strut = self.strut()?;
         let x = self.current_state(&strut)?;
         let sys = self.system(&strut, self.inputs);
-        let modes = Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, self.time, &x);
+        let modes = self.modes.unwrap_or_else(|| {
+            Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, self.time, &x)
+        });
         Ok(sys.outputs(self.time, &x, modes))
     }
 
@@ -210,6 +226,9 @@ impl<I: Interface> StrutFmu<I> {
         }
         if vr == vr::ENERGY_BALANCE_ERROR {
             return Ok(self.energy_balance());
+        }
+        if let Some(v) = self.state_variable(vr)? {
+            return Ok(v);
         }
         let o = self.outputs()?;
         Ok(match vr {
@@ -253,6 +272,32 @@ impl<I: Interface> StrutFmu<I> {
             }
         }
         Ok(())
+    }
+
+    /// A continuous state or its derivative (the variables of Model Exchange, readable in
+    /// both interfaces), with the modes the outputs use.
+    fn state_variable(&self, vr: u32) -> Result<Option<f64>, String> {
+        let (base, derivative) = match vr {
+            r if (vr::STATE..vr::STATE + N_STATES as u32).contains(&r) => (vr::STATE, false),
+            r if (vr::DERIVATIVE..vr::DERIVATIVE + N_STATES as u32).contains(&r) => {
+                (vr::DERIVATIVE, true)
+            }
+            _ => return Ok(None),
+        };
+        let i = (vr - base) as usize;
+        let strut = self.strut()?;
+        let x = self.current_state(&strut)?;
+        if !derivative {
+            return Ok(Some(x[i]));
+        }
+        let sys = self.system(&strut, self.inputs);
+        let modes = self.modes.unwrap_or_else(|| {
+            Integrator::<N_STATES, N_EVENTS>::restart_modes(&sys, self.time, &x)
+        });
+        let mut dx = [0.0; N_STATES];
+        sys.derivative(self.time, &x, modes, &mut dx)
+            .map_err(|_| "the state is outside the model's domain".to_string())?;
+        Ok(Some(dx[i]))
     }
 
     fn calculated_parameter(&self, vr: u32) -> Result<Option<f64>, String> {
@@ -418,6 +463,7 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
             held: inputs,
             initial_energy: 0.0,
             jump_work: [0.0; 2],
+            modes: None,
             interface: PhantomData,
         }
     }
@@ -445,6 +491,7 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
             .system(&strut, self.held)
             .mechanical_energy(self.time, &self.x);
         self.jump_work = [0.0; 2];
+        self.modes = None;
         self.integrator = Integrator::new();
         self.strut = Some(strut);
         // Valid bounds do not exclude values too extreme to compute with (orifice.length =
@@ -588,8 +635,10 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
         if let Some(i) = INPUTS.iter().position(|&r| r == vr) {
             self.inputs[i] = value;
-            if self.strut.is_none() {
-                self.held = self.inputs; // before initialization there is nothing to jump from
+            // Before initialization there is nothing to jump from; in Model Exchange the
+            // inputs are the master's continuous functions of time, not jumps.
+            if self.strut.is_none() || self.modes.is_some() {
+                self.held = self.inputs;
             }
             return Ok(());
         }
@@ -680,6 +729,10 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
         Ok((at(1.0)? - at(-1.0)?) / (2.0 * eps))
     }
 
+    fn model_exchange(&mut self) -> Option<&mut dyn crate::fmi2::ModelExchange> {
+        Some(self)
+    }
+
     fn save(&self) -> Vec<u8> {
         let mut w = ByteWriter::new();
         w.u16(PAYLOAD_VERSION);
@@ -708,13 +761,15 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
         w.f64s(&self.held);
         w.f64(self.initial_energy);
         w.f64s(&self.jump_work);
+        w.bool(self.modes.is_some());
+        w.u32(self.modes.unwrap_or(0));
         w.bytes
     }
 
     fn restore(payload: &[u8]) -> Result<Self, String> {
         let mut r = ByteReader::new(payload);
         let version = r.u16()?;
-        if version != PAYLOAD_VERSION {
+        if !(1..=PAYLOAD_VERSION).contains(&version) {
             return Err(format!(
                 "OleoStrut state version {version} is not supported"
             ));
@@ -748,6 +803,16 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
         let held: [f64; 4] = r.f64s()?;
         let initial_energy = r.f64()?;
         let jump_work: [f64; 2] = r.f64s()?;
+        let modes = if version >= 2 {
+            let me = r.bool()?;
+            let bits = r.u32()?;
+            if bits >> N_EVENTS != 0 {
+                return Err(format!("invalid modes {bits:#x} in FMU state"));
+            }
+            me.then_some(bits)
+        } else {
+            None
+        };
         r.finish()?;
         let numbers = [tolerance, start_time, time, proposed_step, initial_energy]
             .into_iter()
@@ -778,6 +843,10 @@ impl<I: Interface> FmuModel for StrutFmu<I> {
         m.held = held;
         m.initial_energy = initial_energy;
         m.jump_work = jump_work;
+        if modes.is_some() && !initialized {
+            return Err("Model Exchange modes in an uninitialized FMU state".into());
+        }
+        m.modes = modes;
         Ok(m)
     }
 }

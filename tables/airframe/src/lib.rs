@@ -142,6 +142,7 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
         GEAR_GEOMETRY,
     ],
     capabilities: Capabilities::FULL,
+    model_exchange: None,
 };
 
 const fn input(vr: u32, name: &'static str, description: &'static str) -> Variable {

@@ -19,8 +19,8 @@ pub use model_description;
 use model_description::build::{display_unit as du, parameter as param, real, unit};
 use model_description::log_category;
 use model_description::{
-    Capabilities, Causality, DefaultExperiment, EnumerationType, Initial, Kind, ModelInfo,
-    Parameter, ParameterValue, Unit, Variability, Variable,
+    Capabilities, Causality, DefaultExperiment, EnumerationType, Initial, Kind, ModelExchange,
+    ModelInfo, Parameter, ParameterValue, State, Unit, Variability, Variable,
 };
 
 /// Declares the parameters once. Each row `VR = value reference => field: variable bounds;`
@@ -144,6 +144,11 @@ parameters! {
         pub const BREAKOVER_STROKE: u32 = 80;
         pub const STATIC_STROKE: u32 = 81;
         pub const STATIC_STIFFNESS: u32 = 82;
+
+        /// The continuous states (Model Exchange), in the order of the state vector
+        /// (docs/oleostrut.md §3): `STATE + i` is state i, `DERIVATIVE + i` its derivative.
+        pub const STATE: u32 = 90;
+        pub const DERIVATIVE: u32 = 100;
     }
 
     GRAVITY = 0 => gravity: param("gravity", "m/s2", "", 9.80665, "Gravitational acceleration g").min(0.0);
@@ -199,6 +204,7 @@ pub const UNITS: &[Unit] = &[
     unit("N.s/m", 1, 0, -1, &[du("kN.s/m", 1e-3)]),
     unit("N.s/m2", 1, -1, -1, &[]),
     unit("J", 1, 2, -2, &[du("kJ", 1e-3)]),
+    unit("W", 1, 2, -3, &[du("kW", 1e-3)]),
 ];
 
 pub const TYPE_DEFINITIONS: &[EnumerationType] = &[
@@ -306,6 +312,82 @@ pub const MODEL_INFO: ModelInfo = ModelInfo {
         &["road.height", "attachment.position", "attachment.velocity"],
     ],
     capabilities: Capabilities::FULL,
+    model_exchange: Some(&MODEL_EXCHANGE),
+};
+
+// The states (docs/oleostrut.md §3, §16.7), by name.
+const YU: &str = "state.upper.position";
+const VU: &str = "state.upper.velocity";
+const YL: &str = "state.lower.position";
+const VL: &str = "state.lower.velocity";
+const DH: &str = "state.energy.hydraulic";
+const DF: &str = "state.energy.friction";
+const DT: &str = "state.energy.tire";
+const DE: &str = "state.energy.stops";
+const WR: &str = "state.energy.road_work";
+const WA: &str = "state.energy.airframe_work";
+const RATE_KNOWNS: &[&str] = &[VU, VL, VEL];
+const BOTH: &[&str] = &[YU, VU, YL, VL, POS, VEL];
+const TYRE_KNOWNS: &[&str] = &[YL, VL, ZR, ZRD];
+
+const fn state(name: &'static str, derivative: &'static str, dependencies: &'static [&'static str]) -> State {
+    State {
+        name,
+        derivative,
+        dependencies,
+    }
+}
+
+/// Model Exchange (docs/oleostrut.md §16.7). The derivatives' dependencies are read off the
+/// equations of §6 and §7 for the union of both couplings (the coupling is a fixed parameter,
+/// a structural dependency is one in either); `tests/model_exchange.rs` checks them against
+/// the finite-difference sparsity of fmi2GetDerivatives in both.
+pub const MODEL_EXCHANGE: ModelExchange = ModelExchange {
+    states: &[
+        // ẏ_U = v_U (standalone; 0 in attachment).
+        state(YU, "der(state.upper.position)", &[VU]),
+        // v̇_U = F_s(s, ṡ)/M_U − (1 − λ) g (standalone).
+        state(VU, "der(state.upper.velocity)", &[YU, VU, YL, VL]),
+        state(YL, "der(state.lower.position)", &[VL]),
+        // v̇_L = (F_t(δ, δ̇) − F_s(s, ṡ))/M_L − g.
+        state(VL, "der(state.lower.velocity)", &[YU, VU, YL, VL, ZR, ZRD, POS, VEL]),
+        // Ḋ_h = F_h(ṡ) ṡ, Ḋ_f = F_f(ṡ) ṡ.
+        state(DH, "der(state.energy.hydraulic)", RATE_KNOWNS),
+        state(DF, "der(state.energy.friction)", RATE_KNOWNS),
+        // Ḋ_t = (F_t − k_t δ) δ̇: F_t = max(0, k_t δ + c_t δ̇).
+        state(DT, "der(state.energy.tire)", TYRE_KNOWNS),
+        // Ḋ_e = (F_e − elastic part) ṡ, Hunt–Crossley: penetration and its rate.
+        state(DE, "der(state.energy.stops)", BOTH),
+        // Ẇ_r = F_t ż_r.
+        state(WR, "der(state.energy.road_work)", TYRE_KNOWNS),
+        // Ẇ_A = −F_s v_A (attachment; 0 standalone).
+        state(WA, "der(state.energy.airframe_work)", &[YL, VL, POS, VEL]),
+    ],
+    number_of_event_indicators: 5,
+    output_states: &[
+        ("strut.force", &[YU, VU, YL, VL]),
+        ("strut.stroke", &[YU, YL]),
+        ("strut.stroke_rate", &[VU, VL]),
+        ("strut.gas_force", &[YU, YL]),
+        ("strut.hydraulic_force", &[VU, VL]),
+        ("strut.friction_force", &[VU, VL]),
+        ("strut.stop_force", &[YU, VU, YL, VL]),
+        ("gas.pressure", &[YU, YL]),
+        ("tire.force", &[YL, VL]),
+        ("tire.deflection", &[YL]),
+        ("upper.position", &[YU]),
+        ("upper.velocity", &[VU]),
+        ("upper.acceleration", &[YU, VU, YL, VL]),
+        ("lower.position", &[YL]),
+        ("lower.velocity", &[VL]),
+        ("load_factor", &[YU, VU, YL, VL]),
+        ("energy.hydraulic", &[DH]),
+        ("energy.friction", &[DF]),
+        ("energy.road_work", &[WR]),
+        ("energy.balance_error", &[YU, VU, YL, VL, DH, DF, DT, DE, WR, WA]),
+        ("gas.secondary_active", &[YU, YL]),
+        ("tire.in_contact", &[YL]),
+    ],
 };
 
 const fn input(
@@ -432,6 +514,34 @@ const fn boolean_output(
     .depends(inputs, parameters, true)
 }
 
+/// A continuous state or a state derivative (Model Exchange): local, computed at
+/// initialization (from the knowns of the initial state, `ModelInfo::initial_state_knowns`;
+/// a derivative from every physical parameter and the inputs too).
+const fn local(
+    vr: u32,
+    name: &'static str,
+    unit: &'static str,
+    derivative: bool,
+    description: &'static str,
+) -> Variable {
+    let mut v = real(
+        vr,
+        name,
+        Causality::Local,
+        Variability::Continuous,
+        unit,
+        "",
+        None,
+        description,
+    );
+    v.initial = Some(Initial::Calculated);
+    if derivative {
+        v.depends(&[POS, VEL, ZR, ZRD], ALL_PHYSICAL, true)
+    } else {
+        v.depends(&[], &[], true)
+    }
+}
+
 const POS: &str = "attachment.position";
 const VEL: &str = "attachment.velocity";
 const ZR: &str = "road.height";
@@ -469,6 +579,26 @@ const OTHERS: &[Variable] = &[
     calculated(vr::BREAKOVER_STROKE, "strut.breakover_stroke", "m", "mm", &[GAS], "Break-over stroke s_b where the secondary chamber opens (1e10 m for a single stage)"),
     calculated(vr::STATIC_STROKE, "strut.static_stroke", "m", "mm", STATIC, "Static stroke s_s under the full weight M_U g (no lift, docs/oleostrut.md 8.1)"),
     calculated(vr::STATIC_STIFFNESS, "strut.static_stiffness", "N/m", "kN/m", STATIC, "Gas-spring tangent stiffness K_s at the static stroke"),
+    local(vr::STATE, YU, "m", false, "State y_U: upper-mass position (standalone; unused, constant, in attachment mode)"),
+    local(vr::STATE + 1, VU, "m/s", false, "State v_U: upper-mass velocity (standalone; unused in attachment mode)"),
+    local(vr::STATE + 2, YL, "m", false, "State y_L: lower-mass position"),
+    local(vr::STATE + 3, VL, "m/s", false, "State v_L: lower-mass velocity"),
+    local(vr::STATE + 4, DH, "J", false, "State D_h: energy dissipated in the orifices (docs/oleostrut.md 7)"),
+    local(vr::STATE + 5, DF, "J", false, "State D_f: energy dissipated by seal friction"),
+    local(vr::STATE + 6, DT, "J", false, "State D_t: energy dissipated by the tyre damper"),
+    local(vr::STATE + 7, DE, "J", false, "State D_e: energy dissipated by the end-stop dampers"),
+    local(vr::STATE + 8, WR, "J", false, "State W_r: work done by the road on the tyre (no input-jump work)"),
+    local(vr::STATE + 9, WA, "J", false, "State W_A: work done by the airframe on the strut (attachment mode)"),
+    local(vr::DERIVATIVE, "der(state.upper.position)", "m/s", true, "Derivative of state.upper.position"),
+    local(vr::DERIVATIVE + 1, "der(state.upper.velocity)", "m/s2", true, "Derivative of state.upper.velocity"),
+    local(vr::DERIVATIVE + 2, "der(state.lower.position)", "m/s", true, "Derivative of state.lower.position"),
+    local(vr::DERIVATIVE + 3, "der(state.lower.velocity)", "m/s2", true, "Derivative of state.lower.velocity"),
+    local(vr::DERIVATIVE + 4, "der(state.energy.hydraulic)", "W", true, "Derivative of state.energy.hydraulic"),
+    local(vr::DERIVATIVE + 5, "der(state.energy.friction)", "W", true, "Derivative of state.energy.friction"),
+    local(vr::DERIVATIVE + 6, "der(state.energy.tire)", "W", true, "Derivative of state.energy.tire"),
+    local(vr::DERIVATIVE + 7, "der(state.energy.stops)", "W", true, "Derivative of state.energy.stops"),
+    local(vr::DERIVATIVE + 8, "der(state.energy.road_work)", "W", true, "Derivative of state.energy.road_work"),
+    local(vr::DERIVATIVE + 9, "der(state.energy.airframe_work)", "W", true, "Derivative of state.energy.airframe_work"),
 ];
 
 const N_VARIABLES: usize = PARAMETERS.len() + OTHERS.len();
