@@ -217,7 +217,11 @@ fn instantiate_checks_guid_and_type_and_passes_environment_back() {
     let log = Fmu::try_new("neither", oleostrut::GUID, 7)
         .err()
         .expect("refused");
-    assert!(log.contains("fmuType 7 is not an FMI 2.0 fmi2Type"), "{:?}", log.texts());
+    assert!(
+        log.contains("fmuType 7 is not an FMI 2.0 fmi2Type"),
+        "{:?}",
+        log.texts()
+    );
     // A NULL logger is allowed; errors then go nowhere, but nothing crashes.
     let functions = fmi2CallbackFunctions {
         logger: None,

@@ -23,6 +23,8 @@ fn lib() -> &'static Fmi2Binding {
 struct Me {
     c: fmi2Component,
     log: Box<Log>,
+    /// Attachment inputs (y_A, v_A) as functions of time, set before every derivative.
+    drive: Option<fn(f64) -> [f64; 2]>,
 }
 
 impl Drop for Me {
@@ -48,7 +50,11 @@ impl Me {
             )
         };
         assert!(!c.is_null(), "fmi2Instantiate: {:?}", log.texts());
-        Me { c, log }
+        Me {
+            c,
+            log,
+            drive: None,
+        }
     }
 
     /// Instantiated for Model Exchange with `integers` set, initialized: in Event Mode.
@@ -60,7 +66,12 @@ impl Me {
                 assert_eq!(lib().fmi2SetInteger(f.c, &r, 1, &v), OK);
             }
             assert_eq!(lib().fmi2EnterInitializationMode(f.c), OK);
-            assert_eq!(lib().fmi2ExitInitializationMode(f.c), OK, "{:?}", f.log.texts());
+            assert_eq!(
+                lib().fmi2ExitInitializationMode(f.c),
+                OK,
+                "{:?}",
+                f.log.texts()
+            );
         }
         f
     }
@@ -84,12 +95,20 @@ impl Me {
 
     fn states(&self) -> [f64; NX] {
         let mut x = [0.0; NX];
-        assert_eq!(unsafe { lib().fmi2GetContinuousStates(self.c, x.as_mut_ptr(), NX) }, OK);
+        assert_eq!(
+            unsafe { lib().fmi2GetContinuousStates(self.c, x.as_mut_ptr(), NX) },
+            OK
+        );
         x
     }
 
     fn derivatives(&self, t: f64, x: &[f64; NX]) -> [f64; NX] {
         let mut dx = [0.0; NX];
+        if let Some(drive) = self.drive {
+            let [y, v] = drive(t);
+            self.set_real(vr::ATTACHMENT_POSITION, y);
+            self.set_real(vr::ATTACHMENT_VELOCITY, v);
+        }
         unsafe {
             assert_eq!(lib().fmi2SetTime(self.c, t), OK);
             assert_eq!(lib().fmi2SetContinuousStates(self.c, x.as_ptr(), NX), OK);
@@ -100,7 +119,10 @@ impl Me {
 
     fn indicators(&self) -> [f64; NI] {
         let mut z = [0.0; NI];
-        assert_eq!(unsafe { lib().fmi2GetEventIndicators(self.c, z.as_mut_ptr(), NI) }, OK);
+        assert_eq!(
+            unsafe { lib().fmi2GetEventIndicators(self.c, z.as_mut_ptr(), NI) },
+            OK
+        );
         z
     }
 
@@ -131,7 +153,10 @@ impl Me {
             assert_eq!(lib().fmi2SetTime(self.c, t + h), OK);
             assert_eq!(lib().fmi2SetContinuousStates(self.c, x1.as_ptr(), NX), OK);
             let (mut enter, mut terminate) = (1, 1);
-            assert_eq!(lib().fmi2CompletedIntegratorStep(self.c, 1, &mut enter, &mut terminate), OK);
+            assert_eq!(
+                lib().fmi2CompletedIntegratorStep(self.c, 1, &mut enter, &mut terminate),
+                OK
+            );
             assert_eq!((enter, terminate), (0, 0));
         }
         let z1 = self.indicators();
@@ -155,9 +180,13 @@ fn default_landing_through_model_exchange_matches_co_simulation() {
     assert_eq!(info.terminateSimulation, 0);
     assert_eq!(info.nextEventTimeDefined, 0);
     let mut nominals = [0.0; NX];
-    let status = unsafe { lib().fmi2GetNominalsOfContinuousStates(me.c, nominals.as_mut_ptr(), NX) };
+    let status =
+        unsafe { lib().fmi2GetNominalsOfContinuousStates(me.c, nominals.as_mut_ptr(), NX) };
     assert_eq!(status, OK);
-    assert!(nominals.iter().all(|&n| n > 0.0 && n.is_finite()), "{nominals:?}");
+    assert!(
+        nominals.iter().all(|&n| n > 0.0 && n.is_finite()),
+        "{nominals:?}"
+    );
     let (h, end) = (1e-5, 0.1);
     let mut t = 0.0;
     let mut peak: f64 = 0.0;
@@ -172,19 +201,73 @@ fn default_landing_through_model_exchange_matches_co_simulation() {
         assert_eq!(lib().fmi2ExitInitializationMode(cs.c), OK);
         assert_eq!(lib().fmi2DoStep(cs.c, 0.0, end, 1), OK);
     }
-    for r in [vr::STRUT_FORCE, vr::STROKE, vr::STROKE_RATE, vr::LOWER_VELOCITY] {
+    for r in [
+        vr::STRUT_FORCE,
+        vr::STROKE,
+        vr::STROKE_RATE,
+        vr::LOWER_VELOCITY,
+    ] {
         let (a, b) = (me.real(r), cs.real(r));
-        let scale = if r == vr::STRUT_FORCE { peak } else { b.abs().max(1e-3) };
+        let scale = if r == vr::STRUT_FORCE {
+            peak
+        } else {
+            b.abs().max(1e-3)
+        };
         assert!((a - b).abs() < 1e-5 * scale, "vr {r}: ME {a} vs CS {b}");
     }
     assert!(me.real(vr::STROKE) > 0.05, "the landing got going");
     let balance = me.real(vr::ENERGY_BALANCE_ERROR);
-    assert!(balance.abs() < 1e-6 * me.real(vr::ENERGY_HYDRAULIC), "balance {balance}");
+    assert!(
+        balance.abs() < 1e-6 * me.real(vr::ENERGY_HYDRAULIC),
+        "balance {balance}"
+    );
     // The break-over was crossed and handled as an event.
     assert!(me.log.contains("break-over"), "{:?}", me.log.texts());
     assert_eq!(unsafe { lib().fmi2Terminate(me.c) }, OK);
     let mut dx = [0.0; NX];
-    assert_eq!(unsafe { lib().fmi2GetDerivatives(me.c, dx.as_mut_ptr(), NX) }, OK);
+    assert_eq!(
+        unsafe { lib().fmi2GetDerivatives(me.c, dx.as_mut_ptr(), NX) },
+        OK
+    );
+}
+
+/// The attachment coupling in Model Exchange: the airframe end driven down at v_0 (y_A = −v_0 t,
+/// set by the master at every stage time) through the break-over; the Co-Simulation instance,
+/// which extrapolates y_A with v_A over its step (§15.1), follows the same drive exactly.
+#[test]
+fn attachment_drive_through_model_exchange_matches_co_simulation() {
+    const V0: f64 = 3.05;
+    let drive: fn(f64) -> [f64; 2] = |t| [-V0 * t, -V0];
+    let mut me = Me::initialized(&[(vr::COUPLING, 2)]);
+    me.drive = Some(drive);
+    me.event();
+    let (h, end) = (1e-5, 0.1);
+    let mut t = 0.0;
+    while t < end - h / 2.0 {
+        t = me.rk4_step(t, h);
+    }
+    me.derivatives(t, &me.states()); // the inputs at the end time
+    let cs = Me::instantiate(fmi2Type_fmi2CoSimulation);
+    unsafe {
+        assert_eq!(setup_experiment(lib(), cs.c, Some(1e-9)), OK);
+        let (r, v) = (vr::COUPLING, 2);
+        assert_eq!(lib().fmi2SetInteger(cs.c, &r, 1, &v), OK);
+        cs.set_real(vr::ATTACHMENT_VELOCITY, -V0);
+        assert_eq!(lib().fmi2EnterInitializationMode(cs.c), OK);
+        assert_eq!(lib().fmi2ExitInitializationMode(cs.c), OK);
+        assert_eq!(lib().fmi2DoStep(cs.c, 0.0, end, 1), OK);
+    }
+    let stroke = me.real(vr::STROKE);
+    assert!(stroke > 0.09, "past the break-over (0.085 m): {stroke}");
+    let (a, b) = (me.real(vr::STRUT_FORCE), cs.real(vr::STRUT_FORCE));
+    assert!((a - b).abs() < 1e-6 * b.abs(), "ME {a} vs CS {b}");
+    assert!((stroke - cs.real(vr::STROKE)).abs() < 1e-9);
+    // The airframe's work closes the energy balance (state W_A).
+    let balance = me.real(vr::ENERGY_BALANCE_ERROR);
+    assert!(
+        balance.abs() < 1e-6 * me.real(vr::ENERGY_HYDRAULIC),
+        "balance {balance}"
+    );
 }
 
 /// Wrong phase, wrong interface, NULL pointers, wrong lengths, a NaN state: fmi2Error with a
@@ -194,10 +277,17 @@ fn refused_model_exchange_calls_change_nothing() {
     let fresh = Me::instantiate(fmi2Type_fmi2ModelExchange);
     let mut dx = [0.0; NX];
     unsafe {
-        assert_eq!(lib().fmi2GetDerivatives(fresh.c, dx.as_mut_ptr(), NX), ERROR);
-        assert!(fresh.log.contains("illegal call sequence in state Instantiated"));
+        assert_eq!(
+            lib().fmi2GetDerivatives(fresh.c, dx.as_mut_ptr(), NX),
+            ERROR
+        );
+        assert!(fresh
+            .log
+            .contains("illegal call sequence in state Instantiated"));
         assert_eq!(lib().fmi2DoStep(fresh.c, 0.0, 1e-3, 1), ERROR);
-        assert!(fresh.log.contains("a Co-Simulation function, but this instance was instantiated for Model Exchange"));
+        assert!(fresh.log.contains(
+            "a Co-Simulation function, but this instance was instantiated for Model Exchange"
+        ));
     }
     let me = Me::initialized(&[]);
     let x0 = me.states();
@@ -205,25 +295,48 @@ fn refused_model_exchange_calls_change_nothing() {
         // Event Mode: no continuous states may be set, no integrator step completed.
         assert_eq!(lib().fmi2SetContinuousStates(me.c, x0.as_ptr(), NX), ERROR);
         let (mut a, mut b) = (0, 0);
-        assert_eq!(lib().fmi2CompletedIntegratorStep(me.c, 1, &mut a, &mut b), ERROR);
+        assert_eq!(
+            lib().fmi2CompletedIntegratorStep(me.c, 1, &mut a, &mut b),
+            ERROR
+        );
         me.event();
         // Continuous-Time Mode: no discrete update without fmi2EnterEventMode.
         let mut info = std::mem::zeroed::<fmi2EventInfo>();
         assert_eq!(lib().fmi2NewDiscreteStates(me.c, &mut info), ERROR);
-        assert!(me.log.contains("illegal call sequence in state ContinuousTimeMode"));
+        assert!(me
+            .log
+            .contains("illegal call sequence in state ContinuousTimeMode"));
         // NULL pointers and wrong lengths.
         assert_eq!(lib().fmi2GetDerivatives(me.c, ptr::null_mut(), NX), ERROR);
         assert!(me.log.contains("must not be NULL"));
         assert_eq!(lib().fmi2SetContinuousStates(me.c, ptr::null(), NX), ERROR);
-        assert_eq!(lib().fmi2CompletedIntegratorStep(me.c, 1, ptr::null_mut(), &mut b), ERROR);
-        assert_eq!(lib().fmi2CompletedIntegratorStep(me.c, 1, &mut a, ptr::null_mut()), ERROR);
-        assert_eq!(lib().fmi2GetDerivatives(me.c, dx.as_mut_ptr(), NX - 1), ERROR);
+        assert_eq!(
+            lib().fmi2CompletedIntegratorStep(me.c, 1, ptr::null_mut(), &mut b),
+            ERROR
+        );
+        assert_eq!(
+            lib().fmi2CompletedIntegratorStep(me.c, 1, &mut a, ptr::null_mut()),
+            ERROR
+        );
+        assert_eq!(
+            lib().fmi2GetDerivatives(me.c, dx.as_mut_ptr(), NX - 1),
+            ERROR
+        );
         assert!(me.log.contains("nx is 9, but the model has 10"));
         let mut z = [0.0; NI + 1];
-        assert_eq!(lib().fmi2GetEventIndicators(me.c, z.as_mut_ptr(), NI + 1), ERROR);
+        assert_eq!(
+            lib().fmi2GetEventIndicators(me.c, z.as_mut_ptr(), NI + 1),
+            ERROR
+        );
         assert!(me.log.contains("ni is 6, but the model has 5"));
-        assert_eq!(lib().fmi2GetContinuousStates(me.c, dx.as_mut_ptr(), 0), ERROR);
-        assert_eq!(lib().fmi2GetNominalsOfContinuousStates(me.c, dx.as_mut_ptr(), 11), ERROR);
+        assert_eq!(
+            lib().fmi2GetContinuousStates(me.c, dx.as_mut_ptr(), 0),
+            ERROR
+        );
+        assert_eq!(
+            lib().fmi2GetNominalsOfContinuousStates(me.c, dx.as_mut_ptr(), 11),
+            ERROR
+        );
         // A NaN state or time is refused; the state is unchanged.
         let mut bad = x0;
         bad[3] = f64::NAN;
@@ -247,8 +360,13 @@ fn refused_model_exchange_calls_change_nothing() {
         assert_eq!(lib().fmi2EnterInitializationMode(cs.c), OK);
         assert_eq!(lib().fmi2ExitInitializationMode(cs.c), OK);
         assert_eq!(lib().fmi2EnterEventMode(cs.c), ERROR);
-        assert_eq!(lib().fmi2GetNominalsOfContinuousStates(cs.c, dx.as_mut_ptr(), NX), ERROR);
-        assert!(cs.log.contains("a Model Exchange function, but this instance was instantiated for Co-Simulation"));
+        assert_eq!(
+            lib().fmi2GetNominalsOfContinuousStates(cs.c, dx.as_mut_ptr(), NX),
+            ERROR
+        );
+        assert!(cs.log.contains(
+            "a Model Exchange function, but this instance was instantiated for Co-Simulation"
+        ));
         assert_eq!(lib().fmi2DoStep(cs.c, 0.0, 1e-3, 1), OK);
     }
 }
@@ -278,23 +396,34 @@ fn fmu_state_round_trip_in_model_exchange() {
     }
     assert_eq!(me.states().map(f64::to_bits), x.map(f64::to_bits));
     let mut dx = [0.0; NX];
-    assert_eq!(unsafe { lib().fmi2GetDerivatives(me.c, dx.as_mut_ptr(), NX) }, OK);
+    assert_eq!(
+        unsafe { lib().fmi2GetDerivatives(me.c, dx.as_mut_ptr(), NX) },
+        OK
+    );
     assert_eq!(dx.map(f64::to_bits), d.map(f64::to_bits));
 
     let fresh = Me::instantiate(fmi2Type_fmi2ModelExchange);
     let cs = Me::instantiate(fmi2Type_fmi2CoSimulation);
     unsafe {
         let mut s: fmi2FMUstate = ptr::null_mut();
-        let status = lib().fmi2DeSerializeFMUstate(fresh.c, bytes.as_ptr() as _, bytes.len(), &mut s);
+        let status =
+            lib().fmi2DeSerializeFMUstate(fresh.c, bytes.as_ptr() as _, bytes.len(), &mut s);
         assert_eq!(status, OK);
         assert_eq!(lib().fmi2SetFMUstate(fresh.c, s), OK);
         let mut dx = [0.0; NX];
         assert_eq!(lib().fmi2GetDerivatives(fresh.c, dx.as_mut_ptr(), NX), OK);
         assert_eq!(dx.map(f64::to_bits), d.map(f64::to_bits));
         let mut s2: fmi2FMUstate = ptr::null_mut();
-        assert_eq!(lib().fmi2DeSerializeFMUstate(cs.c, bytes.as_ptr() as _, bytes.len(), &mut s2), OK);
+        assert_eq!(
+            lib().fmi2DeSerializeFMUstate(cs.c, bytes.as_ptr() as _, bytes.len(), &mut s2),
+            OK
+        );
         assert_eq!(lib().fmi2SetFMUstate(cs.c, s2), ERROR);
-        assert!(cs.log.contains("taken from a Model Exchange instance"), "{:?}", cs.log.texts());
+        assert!(
+            cs.log.contains("taken from a Model Exchange instance"),
+            "{:?}",
+            cs.log.texts()
+        );
         assert_eq!(lib().fmi2FreeFMUstate(cs.c, &mut s2), OK);
         assert_eq!(lib().fmi2FreeFMUstate(fresh.c, &mut s), OK);
     }
@@ -309,7 +438,10 @@ const INPUTS: [u32; 4] = [
 ];
 
 fn known_index(name: &str) -> usize {
-    let v = VARIABLES.iter().find(|v| v.name == name).expect("a variable");
+    let v = VARIABLES
+        .iter()
+        .find(|v| v.name == name)
+        .expect("a variable");
     match v.value_reference {
         r if (vr::STATE..vr::STATE + NX as u32).contains(&r) => (r - vr::STATE) as usize,
         r => NX + INPUTS.iter().position(|&i| i == r).expect("an input"),
@@ -345,7 +477,10 @@ fn derivative_dependencies_are_the_finite_difference_sparsity() {
         me.event();
         let mut x = me.states();
         x[..4].copy_from_slice(&mech);
-        x[4..].iter_mut().enumerate().for_each(|(i, e)| *e = 10.0 * (i + 1) as f64);
+        x[4..]
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, e)| *e = 10.0 * (i + 1) as f64);
         let set_inputs = |u: &[f64; 4]| {
             for (&r, &v) in INPUTS.iter().zip(u) {
                 me.set_real(r, v);
@@ -377,7 +512,11 @@ fn derivative_dependencies_are_the_finite_difference_sparsity() {
                         "coupling {coupling}, point {mech:?}/{inputs:?}: {} depends on known {j} \
                          ({}), which modelDescription.xml does not declare",
                         MODEL_EXCHANGE.states[i].derivative,
-                        if j < NX { MODEL_EXCHANGE.states[j].name } else { "an input" },
+                        if j < NX {
+                            MODEL_EXCHANGE.states[j].name
+                        } else {
+                            "an input"
+                        },
                     );
                     seen[i][j] = true;
                 }

@@ -129,7 +129,11 @@ pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&
 
 /// # Safety
 /// If `n > 0`, `p` must be null or point to `n` writable elements.
-pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+pub(crate) unsafe fn slice_mut<'a, T>(
+    p: *mut T,
+    n: usize,
+    what: &str,
+) -> Result<&'a mut [T], String> {
     match (n, p.is_null()) {
         (0, _) => Ok(&mut []),
         (_, true) => Err(format!("{what} must not be NULL when its length is {n}")),

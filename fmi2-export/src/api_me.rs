@@ -66,27 +66,34 @@ pub unsafe fn new_discrete_states<M: FmuModel + Clone>(
     c: fmi2Component,
     info: *mut fmi2EventInfo,
 ) -> fmi2Status {
-    call::<M>(c, "fmi2NewDiscreteStates", phase::NEW_DISCRETE_STATES, |inst| {
-        let info = info.as_mut().ok_or("fmi2EventInfo pointer must not be NULL")?;
-        let result = me(&mut inst.model)?.new_discrete_states(&inst.logger);
-        match result {
-            Ok(e) => {
-                info.newDiscreteStatesNeeded = e.new_discrete_states_needed as fmi2Boolean;
-                info.terminateSimulation = e.terminate_simulation as fmi2Boolean;
-                info.nominalsOfContinuousStatesChanged =
-                    e.nominals_of_continuous_states_changed as fmi2Boolean;
-                info.valuesOfContinuousStatesChanged =
-                    e.values_of_continuous_states_changed as fmi2Boolean;
-                info.nextEventTimeDefined = e.next_event_time.is_some() as fmi2Boolean;
-                info.nextEventTime = e.next_event_time.unwrap_or(0.0);
-                Ok(OK)
+    call::<M>(
+        c,
+        "fmi2NewDiscreteStates",
+        phase::NEW_DISCRETE_STATES,
+        |inst| {
+            let info = info
+                .as_mut()
+                .ok_or("fmi2EventInfo pointer must not be NULL")?;
+            let result = me(&mut inst.model)?.new_discrete_states(&inst.logger);
+            match result {
+                Ok(e) => {
+                    info.newDiscreteStatesNeeded = e.new_discrete_states_needed as fmi2Boolean;
+                    info.terminateSimulation = e.terminate_simulation as fmi2Boolean;
+                    info.nominalsOfContinuousStatesChanged =
+                        e.nominals_of_continuous_states_changed as fmi2Boolean;
+                    info.valuesOfContinuousStatesChanged =
+                        e.values_of_continuous_states_changed as fmi2Boolean;
+                    info.nextEventTimeDefined = e.next_event_time.is_some() as fmi2Boolean;
+                    info.nextEventTime = e.next_event_time.unwrap_or(0.0);
+                    Ok(OK)
+                }
+                Err(message) => {
+                    inst.phase = Phase::Error;
+                    Err(message)
+                }
             }
-            Err(message) => {
-                inst.phase = Phase::Error;
-                Err(message)
-            }
-        }
-    })
+        },
+    )
 }
 
 /// # Safety
@@ -193,7 +200,8 @@ pub unsafe fn get_derivatives<M: FmuModel + Clone>(
             match outcome {
                 Ok(()) => Ok(OK),
                 Err(reason) => {
-                    inst.logger.discard(&format!("fmi2GetDerivatives: {reason}"));
+                    inst.logger
+                        .discard(&format!("fmi2GetDerivatives: {reason}"));
                     Ok(DISCARD)
                 }
             }
@@ -260,4 +268,3 @@ pub unsafe fn get_nominals_of_continuous_states<M: FmuModel + Clone>(
         },
     )
 }
-

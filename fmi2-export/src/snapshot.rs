@@ -211,7 +211,9 @@ mod tests {
         let blob = encode("{guid}", &me, &[9]);
         assert_eq!(decode(&blob, "{guid}").unwrap(), (me, &[9u8][..]));
         let wrong = encode("{guid}", &cs(Phase::EventMode, None), &[9]);
-        assert!(decode(&wrong, "{guid}").unwrap_err().contains("invalid phase"));
+        assert!(decode(&wrong, "{guid}")
+            .unwrap_err()
+            .contains("invalid phase"));
         let wrong = Envelope {
             phase: Phase::StepComplete,
             ..me

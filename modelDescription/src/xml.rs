@@ -1060,10 +1060,20 @@ fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String
         let index = vars
             .iter()
             .position(|v| v.name == s.derivative)
-            .ok_or_else(|| format!("state {}: derivative {} is not a variable", s.name, s.derivative))?;
+            .ok_or_else(|| {
+                format!(
+                    "state {}: derivative {} is not a variable",
+                    s.name, s.derivative
+                )
+            })?;
         derivatives.push(Unknown {
             index: index as u32 + 1,
-            dependencies: Some(indices(vars, s.derivative, s.dependencies, is_input_or_state)?),
+            dependencies: Some(indices(
+                vars,
+                s.derivative,
+                s.dependencies,
+                is_input_or_state,
+            )?),
             dependencies_kind: None,
         });
     }

@@ -143,7 +143,8 @@ def test_fmpy_default_experiment_reports_nothing_above_ok(fmpy_landing):
 # -- fmi-sim ---------------------------------------------------------------------------------------
 
 
-def fmi_sim(fmu, tmp_path, name, init=(), input_rows=None, stop=STOP):
+def fmi_sim(fmu, tmp_path, name, init=(), input_rows=None, stop=STOP, interface="co-simulation"):
+    """fmi-sim's `interface` command (co-simulation or model-exchange)."""
     if not FMI_SIM.exists():
         pytest.skip(f"no {FMI_SIM}: run scripts/setup.sh --importers (cargo install fmi-sim)")
     out = tmp_path / f"{name}.csv"
@@ -160,7 +161,7 @@ def fmi_sim(fmu, tmp_path, name, init=(), input_rows=None, stop=STOP):
         cmd[3:3] = ["-i", str(inp)]
     # --output-interval is the communication step (--step is ignored in co-simulation);
     # -n 0: a row at every step.
-    cmd += ["co-simulation", "--output-interval", repr(STEP), "-n", "0", "-f", repr(stop)]
+    cmd += [interface, "--output-interval", repr(STEP), "-n", "0", "-f", repr(stop)]
     for kv in init:
         cmd += ["--init-values", kv]
     run = subprocess.run(

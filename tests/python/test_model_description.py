@@ -94,7 +94,10 @@ def test_identity_and_capabilities(model_description):
     assert md.fmiVersion == "2.0"
     assert md.modelName == "OleoStrut"
     assert md.variableNamingConvention == "structured"
-    assert md.modelExchange is None
+    # Model Exchange beside Co-Simulation, same identifier (docs/oleostrut.md §16.7).
+    assert md.modelExchange.modelIdentifier == "OleoStrut"
+    assert md.numberOfEventIndicators == 5
+    assert md.modelExchange.canGetAndSetFMUstate and md.modelExchange.canSerializeFMUstate
     cs = md.coSimulation
     assert cs.modelIdentifier == "OleoStrut"
     assert cs.canHandleVariableCommunicationStepSize

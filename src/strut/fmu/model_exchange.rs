@@ -15,10 +15,7 @@ impl<I: Interface> StrutFmu<I> {
         &self,
         body: impl FnOnce(&StrutSystem<'_>, u32) -> Result<T, String>,
     ) -> Result<T, String> {
-        let strut = self
-            .strut
-            .as_ref()
-            .ok_or("the model is not initialized")?;
+        let strut = self.strut.as_ref().ok_or("the model is not initialized")?;
         let modes = self.modes.ok_or("not a Model Exchange instance")?;
         body(&self.system(strut, self.inputs), modes)
     }

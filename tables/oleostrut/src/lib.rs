@@ -330,7 +330,11 @@ const RATE_KNOWNS: &[&str] = &[VU, VL, VEL];
 const BOTH: &[&str] = &[YU, VU, YL, VL, POS, VEL];
 const TYRE_KNOWNS: &[&str] = &[YL, VL, ZR, ZRD];
 
-const fn state(name: &'static str, derivative: &'static str, dependencies: &'static [&'static str]) -> State {
+const fn state(
+    name: &'static str,
+    derivative: &'static str,
+    dependencies: &'static [&'static str],
+) -> State {
     State {
         name,
         derivative,
@@ -350,7 +354,11 @@ pub const MODEL_EXCHANGE: ModelExchange = ModelExchange {
         state(VU, "der(state.upper.velocity)", &[YU, VU, YL, VL]),
         state(YL, "der(state.lower.position)", &[VL]),
         // v̇_L = (F_t(δ, δ̇) − F_s(s, ṡ))/M_L − g.
-        state(VL, "der(state.lower.velocity)", &[YU, VU, YL, VL, ZR, ZRD, POS, VEL]),
+        state(
+            VL,
+            "der(state.lower.velocity)",
+            &[YU, VU, YL, VL, ZR, ZRD, POS, VEL],
+        ),
         // Ḋ_h = F_h(ṡ) ṡ, Ḋ_f = F_f(ṡ) ṡ.
         state(DH, "der(state.energy.hydraulic)", RATE_KNOWNS),
         state(DF, "der(state.energy.friction)", RATE_KNOWNS),
@@ -384,7 +392,10 @@ pub const MODEL_EXCHANGE: ModelExchange = ModelExchange {
         ("energy.hydraulic", &[DH]),
         ("energy.friction", &[DF]),
         ("energy.road_work", &[WR]),
-        ("energy.balance_error", &[YU, VU, YL, VL, DH, DF, DT, DE, WR, WA]),
+        (
+            "energy.balance_error",
+            &[YU, VU, YL, VL, DH, DF, DT, DE, WR, WA],
+        ),
         ("gas.secondary_active", &[YU, YL]),
         ("tire.in_contact", &[YL]),
     ],
