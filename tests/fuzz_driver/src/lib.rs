@@ -1067,8 +1067,9 @@ impl<'a> Driver<'a> {
         let good_guid = CString::new(self.f.guid).unwrap();
         let bad_guid = CString::new(format!("{}x", self.f.guid)).unwrap();
         let bad_utf8 = CString::new(vec![b'a', 0xff, b'b']).unwrap();
-        // 0 good, 1 wrong GUID, 2 Model Exchange, 3 odd fmuType, 4 NULL name, 5 NULL GUID,
-        // 6 NULL callbacks, 7 name not UTF-8.
+        // 0 good, 1 wrong GUID, 2 fmuType u32::MAX, 3 odd fmuType, 4 NULL name, 5 NULL GUID,
+        // 6 NULL callbacks, 7 name not UTF-8. (Model Exchange is an interface of OleoStrut since
+        // docs/oleostrut.md §16.7, and this driver masters Co-Simulation only.)
         let variant = self.input.weighted(&[80, 3, 3, 2, 3, 3, 3, 3]);
         let logging_on = self.input.chance(20) as fmi2Boolean;
         let name: *const c_char = match variant {
@@ -1082,7 +1083,7 @@ impl<'a> Driver<'a> {
             _ => good_guid.as_ptr(),
         };
         let kind: fmi2Type = match variant {
-            2 => fmi2Type_fmi2ModelExchange,
+            2 => u32::MAX,
             3 => 77,
             _ => fmi2Type_fmi2CoSimulation,
         };
