@@ -4,7 +4,6 @@
 //! fmi2GetDerivatives itself.
 
 use std::ptr;
-use std::sync::OnceLock;
 
 use fmi2_test_support::*;
 use oleostrut::strut::variables::{vr, MODEL_EXCHANGE, VARIABLES};
@@ -15,8 +14,7 @@ const NX: usize = 10;
 const NI: usize = 5;
 
 fn lib() -> &'static Fmi2Binding {
-    static LIB: OnceLock<Fmi2Binding> = OnceLock::new();
-    LIB.get_or_init(|| load("oleostrut"))
+    loaded("oleostrut")
 }
 
 /// A Model Exchange (or, for the refusals, Co-Simulation) instance with its own log.
@@ -37,18 +35,7 @@ impl Me {
     fn instantiate(kind: fmi2Type) -> Me {
         let log = Box::new(Log::default());
         let functions = callbacks(&log);
-        let (name, guid) = (c("me"), c(oleostrut::GUID));
-        let c = unsafe {
-            lib().fmi2Instantiate(
-                name.as_ptr(),
-                kind,
-                guid.as_ptr(),
-                ptr::null(),
-                &functions,
-                0,
-                1,
-            )
-        };
+        let c = instantiate_as(lib(), "me", oleostrut::GUID, kind, &functions, true);
         assert!(!c.is_null(), "fmi2Instantiate: {:?}", log.texts());
         Me {
             c,

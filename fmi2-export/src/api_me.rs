@@ -4,7 +4,7 @@
 //! check against the model's numbers of states and event indicators, and the phase changes of
 //! the Model Exchange state machine (`phase.rs`).
 
-use super::api::{call, slice, slice_mut, CallResult, Instance, DISCARD, OK};
+use super::api::{call, slice, slice_mut, DISCARD, OK};
 use super::phase;
 use super::sys::*;
 use super::{FmuModel, ModelExchange, Phase};
@@ -26,28 +26,48 @@ fn check_length(n: usize, expected: usize, what: &str) -> Result<(), String> {
     }
 }
 
-/// Runs `body` with the model's Model Exchange interface and an array of the model's number of
-/// states (`states == true`) or event indicators, checked for its length and pointer.
+/// What the model fills in: the states (or their derivatives, nominals), or the event
+/// indicators; it decides the length the array must have.
+#[derive(Clone, Copy, PartialEq)]
+enum Array {
+    States,
+    EventIndicators,
+}
+
+/// Fills the master's array of `n` reals through `read`, after checking its length against the
+/// model's and its pointer; a value that is not finite is never handed out. A failure of `read`
+/// (or a non-finite value) is answered with fmi2Error, or with fmi2Discard if `discard` (a point
+/// outside the model's domain, which the master's solver retries with a smaller step).
 ///
 /// # Safety
 /// As [`call`]; `p` null or pointing to `n` elements.
-unsafe fn with_array<M: FmuModel + Clone, T>(
+unsafe fn read_array<M: FmuModel + Clone>(
     c: fmi2Component,
     function: &str,
     allowed: phase::Allowed,
-    (p, n, states): (*mut T, usize, bool),
-    body: impl FnOnce(&mut Instance<M>, &mut [T]) -> CallResult,
+    (p, n, array, discard): (*mut fmi2Real, usize, Array, bool),
+    read: impl FnOnce(&dyn ModelExchange, &mut [f64]) -> Result<(), String>,
 ) -> fmi2Status {
     call::<M>(c, function, allowed, |inst| {
         let m = me(&mut inst.model)?;
-        let (expected, what) = if states {
-            (m.number_of_states(), "nx")
-        } else {
-            (m.number_of_event_indicators(), "ni")
+        let (expected, what) = match array {
+            Array::States => (m.number_of_states(), "nx"),
+            Array::EventIndicators => (m.number_of_event_indicators(), "ni"),
         };
         check_length(n, expected, what)?;
-        let array = slice_mut(p, n, if states { "x" } else { "eventIndicators" })?;
-        body(inst, array)
+        let out = slice_mut(p, n, "the array")?;
+        let outcome = read(&*m, out).and_then(|()| match out.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(format!("element {i} is {}, not a finite number", out[i])),
+            None => Ok(()),
+        });
+        match outcome {
+            Ok(()) => Ok(OK),
+            Err(reason) if discard => {
+                inst.logger.discard(&format!("{function}: {reason}"));
+                Ok(DISCARD)
+            }
+            Err(reason) => Err(reason),
+        }
     })
 }
 
@@ -176,95 +196,54 @@ pub unsafe fn set_continuous_states<M: FmuModel + Clone>(
     )
 }
 
-/// # Safety
-/// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn get_derivatives<M: FmuModel + Clone>(
-    c: fmi2Component,
-    dx: *mut fmi2Real,
-    nx: usize,
-) -> fmi2Status {
-    with_array::<M, _>(
-        c,
-        "fmi2GetDerivatives",
-        phase::GET_DERIVATIVES,
-        (dx, nx, true),
-        |inst, dx| {
-            // Outside the model's domain the standard's answer is fmi2Discard: the master's
-            // solver retries with a smaller step.
-            let outcome = me(&mut inst.model)?.derivatives(dx).and_then(|()| {
-                match dx.iter().position(|v| !v.is_finite()) {
-                    Some(i) => Err(format!("the derivative dx[{i}] is {}", dx[i])),
-                    None => Ok(()),
-                }
-            });
-            match outcome {
-                Ok(()) => Ok(OK),
-                Err(reason) => {
-                    inst.logger
-                        .discard(&format!("fmi2GetDerivatives: {reason}"));
-                    Ok(DISCARD)
-                }
-            }
-        },
-    )
+/// The four functions that fill an array of the master's: name, C name, phases, which array,
+/// whether a failure is fmi2Discard, and the model's method.
+macro_rules! reader {
+    ($name:ident, $fmi:literal, $allowed:expr, $array:expr, $discard:expr, $read:expr) => {
+        /// # Safety
+        /// Pointer arguments as in the FMI 2.0 standard.
+        pub unsafe fn $name<M: FmuModel + Clone>(
+            c: fmi2Component,
+            p: *mut fmi2Real,
+            n: usize,
+        ) -> fmi2Status {
+            read_array::<M>(c, $fmi, $allowed, (p, n, $array, $discard), $read)
+        }
+    };
 }
 
-/// # Safety
-/// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn get_event_indicators<M: FmuModel + Clone>(
-    c: fmi2Component,
-    z: *mut fmi2Real,
-    ni: usize,
-) -> fmi2Status {
-    with_array::<M, _>(
-        c,
-        "fmi2GetEventIndicators",
-        phase::GET_EVENT_INDICATORS,
-        (z, ni, false),
-        |inst, z| {
-            me(&mut inst.model)?.event_indicators(z)?;
-            match z.iter().position(|v| !v.is_finite()) {
-                Some(i) => Err(format!("event indicator {i} is {}", z[i])),
-                None => Ok(OK),
-            }
-        },
-    )
-}
-
-/// # Safety
-/// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn get_continuous_states<M: FmuModel + Clone>(
-    c: fmi2Component,
-    x: *mut fmi2Real,
-    nx: usize,
-) -> fmi2Status {
-    with_array::<M, _>(
-        c,
-        "fmi2GetContinuousStates",
-        phase::GET_CONTINUOUS_STATES,
-        (x, nx, true),
-        |inst, x| {
-            me(&mut inst.model)?.states(x)?;
-            Ok(OK)
-        },
-    )
-}
-
-/// # Safety
-/// Pointer arguments as in the FMI 2.0 standard.
-pub unsafe fn get_nominals_of_continuous_states<M: FmuModel + Clone>(
-    c: fmi2Component,
-    x: *mut fmi2Real,
-    nx: usize,
-) -> fmi2Status {
-    with_array::<M, _>(
-        c,
-        "fmi2GetNominalsOfContinuousStates",
-        phase::GET_NOMINALS,
-        (x, nx, true),
-        |inst, x| {
-            me(&mut inst.model)?.nominals(x);
-            Ok(OK)
-        },
-    )
-}
+reader!(
+    get_derivatives,
+    "fmi2GetDerivatives",
+    phase::GET_DERIVATIVES,
+    Array::States,
+    true,
+    |m, dx| m.derivatives(dx)
+);
+reader!(
+    get_event_indicators,
+    "fmi2GetEventIndicators",
+    phase::GET_EVENT_INDICATORS,
+    Array::EventIndicators,
+    false,
+    |m, z| m.event_indicators(z)
+);
+reader!(
+    get_continuous_states,
+    "fmi2GetContinuousStates",
+    phase::GET_CONTINUOUS_STATES,
+    Array::States,
+    false,
+    |m, x| m.states(x)
+);
+reader!(
+    get_nominals_of_continuous_states,
+    "fmi2GetNominalsOfContinuousStates",
+    phase::GET_NOMINALS,
+    Array::States,
+    false,
+    |m, x| {
+        m.nominals(x);
+        Ok(())
+    }
+);

@@ -111,121 +111,57 @@ pub struct ModelDescription {
     pub model_structure: ModelStructure,
 }
 
-/// The `ModelExchange` element (the attributes this layer writes).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ModelExchangeXml {
-    #[serde(rename = "@modelIdentifier")]
-    pub model_identifier: String,
-    #[serde(
-        rename = "@needsExecutionTool",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub needs_execution_tool: Option<bool>,
-    #[serde(
-        rename = "@completedIntegratorStepNotNeeded",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub completed_integrator_step_not_needed: Option<bool>,
-    #[serde(
-        rename = "@canBeInstantiatedOnlyOncePerProcess",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub can_be_instantiated_only_once_per_process: Option<bool>,
-    #[serde(
-        rename = "@canNotUseMemoryManagementFunctions",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub can_not_use_memory_management_functions: Option<bool>,
-    #[serde(
-        rename = "@canGetAndSetFMUstate",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub can_get_and_set_fmu_state: Option<bool>,
-    #[serde(
-        rename = "@canSerializeFMUstate",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub can_serialize_fmu_state: Option<bool>,
-    #[serde(
-        rename = "@providesDirectionalDerivative",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub provides_directional_derivative: Option<bool>,
+/// Declares an interface element (`ModelExchange`, `CoSimulation`): the attributes both share,
+/// with the interface's own optional ones (`field: type = "@attribute"`) in between, in the
+/// schema's order.
+macro_rules! interface_element {
+    (
+        $(#[$doc:meta])*
+        $name:ident { $($(#[$fdoc:meta])* $field:ident: $ty:ty = $attr:literal,)* }
+    ) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        pub struct $name {
+            #[serde(rename = "@modelIdentifier")]
+            pub model_identifier: String,
+            #[serde(rename = "@needsExecutionTool", default, skip_serializing_if = "Option::is_none")]
+            pub needs_execution_tool: Option<bool>,
+            $(
+                $(#[$fdoc])*
+                #[serde(rename = $attr, default, skip_serializing_if = "Option::is_none")]
+                pub $field: Option<$ty>,
+            )*
+            #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess", default, skip_serializing_if = "Option::is_none")]
+            pub can_be_instantiated_only_once_per_process: Option<bool>,
+            #[serde(rename = "@canNotUseMemoryManagementFunctions", default, skip_serializing_if = "Option::is_none")]
+            pub can_not_use_memory_management_functions: Option<bool>,
+            #[serde(rename = "@canGetAndSetFMUstate", default, skip_serializing_if = "Option::is_none")]
+            pub can_get_and_set_fmu_state: Option<bool>,
+            #[serde(rename = "@canSerializeFMUstate", default, skip_serializing_if = "Option::is_none")]
+            pub can_serialize_fmu_state: Option<bool>,
+            #[serde(rename = "@providesDirectionalDerivative", default, skip_serializing_if = "Option::is_none")]
+            pub provides_directional_derivative: Option<bool>,
+        }
+    };
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CoSimulation {
-    #[serde(rename = "@modelIdentifier")]
-    pub model_identifier: String,
-    #[serde(
-        rename = "@needsExecutionTool",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub needs_execution_tool: Option<bool>,
-    #[serde(
-        rename = "@canHandleVariableCommunicationStepSize",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub can_handle_variable_communication_step_size: Option<bool>,
-    #[serde(
-        rename = "@canInterpolateInputs",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub can_interpolate_inputs: Option<bool>,
-    #[serde(
-        rename = "@maxOutputDerivativeOrder",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub max_output_derivative_order: Option<u32>,
-    /// Spelled as in the FMI 2.0 schema.
-    #[serde(
-        rename = "@canRunAsynchronuously",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub can_run_asynchronuously: Option<bool>,
-    #[serde(
-        rename = "@canBeInstantiatedOnlyOncePerProcess",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub can_be_instantiated_only_once_per_process: Option<bool>,
-    #[serde(
-        rename = "@canNotUseMemoryManagementFunctions",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub can_not_use_memory_management_functions: Option<bool>,
-    #[serde(
-        rename = "@canGetAndSetFMUstate",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub can_get_and_set_fmu_state: Option<bool>,
-    #[serde(
-        rename = "@canSerializeFMUstate",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub can_serialize_fmu_state: Option<bool>,
-    #[serde(
-        rename = "@providesDirectionalDerivative",
-        default,
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub provides_directional_derivative: Option<bool>,
-}
+interface_element!(
+    /// The `ModelExchange` element (the attributes this layer writes).
+    ModelExchangeXml {
+        completed_integrator_step_not_needed: bool = "@completedIntegratorStepNotNeeded",
+    }
+);
+
+interface_element!(
+    /// The `CoSimulation` element.
+    CoSimulation {
+        can_handle_variable_communication_step_size: bool = "@canHandleVariableCommunicationStepSize",
+        can_interpolate_inputs: bool = "@canInterpolateInputs",
+        max_output_derivative_order: u32 = "@maxOutputDerivativeOrder",
+        /// Spelled as in the FMI 2.0 schema.
+        can_run_asynchronuously: bool = "@canRunAsynchronuously",
+    }
+);
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UnitDefinitions {

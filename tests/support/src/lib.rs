@@ -136,17 +136,29 @@ pub fn instantiate(
     guid: &str,
     functions: &fmi2CallbackFunctions,
 ) -> fmi2Component {
+    instantiate_as(lib, name, guid, fmi2Type_fmi2CoSimulation, functions, false)
+}
+
+/// `fmi2Instantiate` as [`instantiate`], for the interface `kind` and with `logging_on`.
+pub fn instantiate_as(
+    lib: &Fmi2Binding,
+    name: &str,
+    guid: &str,
+    kind: fmi2Type,
+    functions: &fmi2CallbackFunctions,
+    logging_on: bool,
+) -> fmi2Component {
     let (name, guid) = (c(name), c(guid));
     // SAFETY: the strings and callbacks are valid for the call; FMI 2.0 copies what it keeps.
     unsafe {
         lib.fmi2Instantiate(
             name.as_ptr(),
-            fmi2Type_fmi2CoSimulation,
+            kind,
             guid.as_ptr(),
             std::ptr::null(),
             functions,
             0,
-            0,
+            logging_on as fmi2Boolean,
         )
     }
 }
