@@ -142,9 +142,30 @@ macro_rules! interface_element {
             #[serde(rename = "@providesDirectionalDerivative", default, skip_serializing_if = "Option::is_none")]
             pub provides_directional_derivative: Option<bool>,
         }
+
+        impl $name {
+            /// The element for `info`: the shared attributes from its capabilities (no
+            /// execution tool, the importer's allocator never used, no directional derivatives),
+            /// the interface's own as given.
+            #[allow(clippy::too_many_arguments)]
+            pub fn new(info: &ModelInfo, $($field: Option<$ty>),*) -> $name {
+                let caps = &info.capabilities;
+                $name {
+                    model_identifier: info.model_identifier.to_owned(),
+                    needs_execution_tool: Some(false),
+                    $($field,)*
+                    can_be_instantiated_only_once_per_process: Some(
+                        caps.can_be_instantiated_only_once_per_process,
+                    ),
+                    can_not_use_memory_management_functions: Some(true),
+                    can_get_and_set_fmu_state: Some(caps.can_get_and_set_fmu_state),
+                    can_serialize_fmu_state: Some(caps.can_serialize_fmu_state),
+                    provides_directional_derivative: Some(false),
+                }
+            }
+        }
     };
 }
-
 interface_element!(
     /// The `ModelExchange` element (the attributes this layer writes).
     ModelExchangeXml {
@@ -783,36 +804,17 @@ fn output_states(
 
 fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription, String> {
     let caps = &info.capabilities;
-    let co_simulation = CoSimulation {
-        model_identifier: info.model_identifier.to_owned(),
-        needs_execution_tool: Some(false),
-        can_handle_variable_communication_step_size: Some(
-            caps.can_handle_variable_communication_step_size,
-        ),
-        can_interpolate_inputs: Some(caps.can_interpolate_inputs),
-        max_output_derivative_order: Some(caps.max_output_derivative_order),
-        can_run_asynchronuously: Some(false),
-        can_be_instantiated_only_once_per_process: Some(
-            caps.can_be_instantiated_only_once_per_process,
-        ),
-        can_not_use_memory_management_functions: Some(true),
-        can_get_and_set_fmu_state: Some(caps.can_get_and_set_fmu_state),
-        can_serialize_fmu_state: Some(caps.can_serialize_fmu_state),
-        provides_directional_derivative: Some(false),
-    };
-    let model_exchange = info.model_exchange.map(|_| ModelExchangeXml {
-        model_identifier: info.model_identifier.to_owned(),
-        needs_execution_tool: Some(false),
-        // The model does nothing at fmi2CompletedIntegratorStep a master must not skip.
-        completed_integrator_step_not_needed: Some(true),
-        can_be_instantiated_only_once_per_process: Some(
-            caps.can_be_instantiated_only_once_per_process,
-        ),
-        can_not_use_memory_management_functions: Some(true),
-        can_get_and_set_fmu_state: Some(caps.can_get_and_set_fmu_state),
-        can_serialize_fmu_state: Some(caps.can_serialize_fmu_state),
-        provides_directional_derivative: Some(false),
-    });
+    let co_simulation = CoSimulation::new(
+        info,
+        Some(caps.can_handle_variable_communication_step_size),
+        Some(caps.can_interpolate_inputs),
+        Some(caps.max_output_derivative_order),
+        Some(false), // canRunAsynchronuously
+    );
+    // completedIntegratorStepNotNeeded: the model does nothing there a master must not skip.
+    let model_exchange = info
+        .model_exchange
+        .map(|_| ModelExchangeXml::new(info, Some(true)));
 
     let nz = |e: i32| (e != 0).then_some(e);
     let mut units = Vec::with_capacity(info.units.len());
