@@ -601,6 +601,7 @@ impl ModelDescription3 {
             generation_date_and_time: None,
             variable_naming_convention: self.variable_naming_convention.clone(),
             number_of_event_indicators: None,
+            model_exchange: None,
             co_simulation: Some(xml::CoSimulation {
                 model_identifier: cs.model_identifier.clone(),
                 needs_execution_tool: Some(cs.needs_execution_tool),
