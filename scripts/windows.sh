@@ -114,10 +114,15 @@ for line in open(sys.argv[1]):
         print(m["executable"])' "$work/tests.json")
 [ "${#exes[@]}" -eq "${#TESTS[@]}" ] || die "expected ${#TESTS[@]} test executables, got ${#exes[@]}"
 cp "$stub" "$(dirname "${exes[0]}")/"
+# Left out under Wine: the chattering-rest test (tests/abuse.rs) counts the events of a strut
+# chattering on its top-out stop over 10 s at tolerance 1e-4, a count that follows last-bit
+# differences of the system's exp/ln (Windows' differ from glibc's); the guard is checked on
+# linux64.
+skip=(--skip a_chattering_rest_in_one_long_step_is_discarded_and_shorter_steps_complete)
 failed=()
 for exe in "${exes[@]}"; do
     name="$(basename "$exe" .exe)"
-    if "$wine" "$exe" -q >"$work/$name.log" 2>&1; then
+    if "$wine" "$exe" -q "${skip[@]}" >"$work/$name.log" 2>&1; then
         echo "win64 under Wine: ${name%-*}: $(tr -d '\r' <"$work/$name.log" | grep '^test result' | tail -n 1)"
     else
         tr -d '\r' <"$work/$name.log" | tail -n 30 >&2

@@ -354,7 +354,13 @@ fn references(md: &xml::ModelDescription, unknowns: &Option<xml::Unknowns>) -> V
 }
 
 fn build(info: &ModelInfo, vars: &[Variable]) -> Result<ModelDescription3, String> {
-    let md = xml::parse(&xml::model_description_xml(info, vars)?)?;
+    // The FMI 3.0 archive offers Co-Simulation only (docs/oleostrut.md §20): the table's Model
+    // Exchange part (states, their derivatives, event indicators) stays out of its structure.
+    let co_simulation_only = ModelInfo {
+        model_exchange: None,
+        ..*info
+    };
+    let md = xml::parse(&xml::model_description_xml(&co_simulation_only, vars)?)?;
     let cs = md.co_simulation.as_ref().ok_or("no CoSimulation")?;
     let caps = &info.capabilities;
     let co_simulation = CoSimulation3 {
