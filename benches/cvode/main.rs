@@ -31,6 +31,7 @@ use std::time::Instant;
 use fmi2_test_support::{library_path, Fmi2Binding};
 use oleostrut::solver::{HybridSystem, Integrator};
 use oleostrut::strut::dynamics::{InputTrack, Inputs, StrutSystem, N_EVENTS, N_STATES};
+use oleostrut::strut::fmu::LOCAL_ERROR_FRACTION as FMU_LOCAL_ERROR_FRACTION;
 use oleostrut::strut::initial::initial_state;
 use oleostrut::strut::params::{InitialCondition, Params};
 use oleostrut::strut::physics::Strut;
@@ -47,10 +48,6 @@ use ffi::*;
 
 /// CVODE's relative tolerance (the FMU's default tolerance).
 const RTOL: f64 = 1e-6;
-/// The FMU asks each step for this fraction of its tolerance (`LOCAL_ERROR_FRACTION` in
-/// src/strut/fmu.rs, docs/oleostrut.md §14.2); its absolute tolerances are
-/// `absolute_tolerances(fraction · tolerance)`, and CVODE gets the same ones.
-const FMU_LOCAL_ERROR_FRACTION: f64 = 0.3;
 /// CVODE at tolerance 1e-10 must agree with the FMU at 1e-10 to this fraction of the peak
 /// force before the timings mean anything (each side's own error there is below 1e-7).
 const AGREEMENT: f64 = 1e-6;

@@ -25,6 +25,7 @@ mod method;
 use fmi2_test_support::{library_path, Fmi2Binding};
 use oleostrut::solver::{Event, Integrator, Tolerances};
 use oleostrut::strut::dynamics::{InputTrack, Inputs, StrutSystem, N_EVENTS, N_STATES};
+use oleostrut::strut::fmu::{LOCAL_ERROR_FRACTION, MAX_EVALUATIONS_PER_STEP};
 use oleostrut::strut::initial::initial_state;
 use oleostrut::strut::params::Params;
 use oleostrut::strut::physics::Strut;
@@ -34,9 +35,6 @@ mod common;
 use common::{relative_deviation, run_c_api, H, REFERENCE_TOLERANCE, SCENARIOS};
 use driver::{Counters, Rosenbrock, Segment};
 
-/// As src/strut/fmu.rs: the local error fraction and the work limit.
-const LOCAL_ERROR_FRACTION: f64 = 0.3;
-const MAX_EVALUATIONS_PER_STEP: u64 = 2_000_000;
 /// The accuracy target.
 const TARGET: f64 = 5e-5;
 

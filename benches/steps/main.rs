@@ -23,6 +23,9 @@ use oleostrut::solver::{Event, HybridSystem, Integrator, OutOfDomain, Tolerances
 use oleostrut::strut::dynamics::{
     InputTrack, Inputs, StrutSystem, CONTACT, N_EVENTS, N_STATES, V_L, V_U, Y_L, Y_U,
 };
+use oleostrut::strut::fmu::{
+    DEFAULT_TOLERANCE as TOLERANCE, LOCAL_ERROR_FRACTION, MAX_EVALUATIONS_PER_STEP,
+};
 use oleostrut::strut::initial::initial_state;
 use oleostrut::strut::params::Params;
 use oleostrut::strut::physics::modes::mode_bit;
@@ -31,11 +34,6 @@ use oleostrut::strut::physics::Strut;
 #[path = "../common/mod.rs"]
 mod common;
 use common::{run_c_api, H, SCENARIOS};
-
-/// As src/strut/fmu.rs: the default tolerance, the local error fraction and the work limit.
-const TOLERANCE: f64 = 1e-6;
-const LOCAL_ERROR_FRACTION: f64 = 0.3;
-const MAX_EVALUATIONS_PER_STEP: u64 = 2_000_000;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct C {

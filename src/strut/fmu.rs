@@ -33,7 +33,7 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 /// requested tolerance keeps the landing's force error near `tolerance * F_peak`, so that
 /// results agree across communication step sizes (measured: 1.1e-4 of F_peak between
 /// h = 1e-2 and 1e-4 with the fraction 1, 4e-6 with 0.3, at 10 % more run time).
-const LOCAL_ERROR_FRACTION: f64 = 0.3;
+pub const LOCAL_ERROR_FRACTION: f64 = 0.3;
 
 /// Smallest relative tolerance accepted by fmi2SetupExperiment: below it the error test scales
 /// round-off to overflow (1e-300 gave a "non-finite state" discard at t = 0).
